@@ -1,0 +1,130 @@
+"""The typed case: every key of a case file, with its unit, default and help text.
+
+This schema is the one source of defaults. ``sphfem check`` and ``sphfem run`` validate a TOML case against it
+(unknown keys and wrong types are errors), and the resolved case, every default filled in, is saved with each run.
+``docs/case-reference.md`` is generated from it (``python -m sphfem.case.reference``).
+
+Coordinates: x is the tank's length, then (3-D) y its width; the last axis is vertical (y in 2-D, z in 3-D).
+The tank's inner floor corner is the origin.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+def _f(default, help: str, unit: str = "", **kw):
+    extra = {"unit": unit} if unit else None
+    return Field(default, description=help, json_schema_extra=extra, **kw)
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, validate_default=True)
+
+
+class Particles(Section):
+    dx: float = _f(..., "initial particle spacing", "m", gt=0.0)
+    h_over_dx: float = _f(1.3, "smoothing length h as a multiple of dx; the kernel support is 2h", "", ge=0.5, le=4.0)
+    boundary_layers: int = _f(3, "layers of dynamic boundary particles in walls and obstacles", "", ge=2, le=6)
+    stagger: bool = _f(True, "offset every second wall layer by half a spacing (Crespo et al. 2007)")
+
+
+class Tank(Section):
+    size: list[float] = _f(..., "inner size of the open-top tank: [length, height] in 2-D, [length, width, height] in 3-D", "m")
+
+
+class FluidBlock(Section):
+    name: str = _f("fluid", "label of the block")
+    min: list[float] = _f(..., "lower corner of the box of fluid", "m")
+    max: list[float] = _f(..., "upper corner of the box of fluid", "m")
+
+
+class Obstacle(Section):
+    name: str = _f(..., "name used by probes (kind = 'force')")
+    type: Literal["rigid"] = _f("rigid", "'rigid': fixed boundary particles")
+    min: list[float] = _f(..., "lower corner of the box", "m")
+    max: list[float] = _f(..., "upper corner of the box", "m")
+
+
+class Physics(Section):
+    gravity: list[float] | None = _f(None, "gravity vector; default: 9.81 m/s^2 down the vertical axis", "m/s^2")
+    rho0: float = _f(1000.0, "reference density", "kg/m^3", gt=0.0)
+    eos: Literal["linear", "tait"] = _f("linear", "equation of state: 'linear' p = c0^2 (rho - rho0) (Ren & Shu 2020), 'tait'")
+    gamma: float = _f(7.0, "Tait exponent", "", gt=0.0)
+    c0: float | None = _f(None, "speed of sound; default c0_factor * sqrt(g H_max)", "m/s", gt=0.0)
+    c0_factor: float = _f(10.0, "c0 = c0_factor * sqrt(|g| H_max), H_max the highest fluid top above the floor", "", gt=0.0)
+    kernel: Literal["wendland_c2", "cubic_spline", "muller"] = _f("wendland_c2", "smoothing kernel")
+    viscosity: Literal["artificial", "laminar"] = _f("artificial", "viscosity model")
+    alpha: float = _f(0.01, "artificial viscosity coefficient (Monaghan 1992)", "", ge=0.0)
+    nu: float = _f(1.0e-6, "kinematic viscosity for 'laminar'", "m^2/s", ge=0.0)
+    density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
+    delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)
+
+
+class Time(Section):
+    end: float = _f(..., "simulated end time", "s", gt=0.0)
+    cfl: float = _f(0.2, "Courant number of the time step", "", gt=0.0, le=1.0)
+    dt_collapse: float = _f(1.0e-3, "stop as unstable when dt falls below this fraction of the first dt", "", gt=0.0, lt=1.0)
+    max_steps: int = _f(0, "stop after this many steps (0: no limit)", "", ge=0)
+    max_removed: float = _f(0.05, "stop as unstable when this fraction of the fluid particles has left the domain", "", gt=0.0, le=1.0)
+
+
+class Output(Section):
+    interval: float = _f(0.05, "time between VTK snapshots (0: first and last only)", "s", ge=0.0)
+    probe_interval: float = _f(0.001, "time between probe rows in probes.csv", "s", gt=0.0)
+    vtk: bool = _f(True, "write vtk/*.vtu snapshots and vtk/sphfem.pvd")
+
+
+ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass"]
+
+
+class Probe(Section):
+    name: str = _f(..., "column name in probes.csv")
+    kind: ProbeKind = _f(..., "what is measured")
+    position: list[float] | None = _f(
+        None,
+        "'pressure': the point; 'height': [x] in 2-D, [x, y] in 3-D",
+        "m",
+    )
+    obstacle: str | None = _f(None, "'force': name of the obstacle")
+
+
+class Case(Section):
+    title: str = _f("sphfem case", "free text")
+    dim: Literal[2, 3] = _f(..., "2 or 3")
+    particles: Particles
+    tank: Tank
+    fluid: list[FluidBlock] = Field(..., min_length=1, description="boxes of fluid ([[fluid]] tables)")
+    obstacle: list[Obstacle] = Field(default_factory=list, description="rigid boxes ([[obstacle]] tables)")
+    physics: Physics = Field(default_factory=Physics)
+    time: Time
+    output: Output = Field(default_factory=Output)
+    probe: list[Probe] = Field(default_factory=list, description="probes ([[probe]] tables)")
+
+    @model_validator(mode="after")
+    def _lengths(self) -> "Case":
+        d = self.dim
+        checks = [("tank.size", self.tank.size, d)]
+        checks += [(f"fluid[{k}].{w}", getattr(b, w), d) for k, b in enumerate(self.fluid) for w in ("min", "max")]
+        checks += [(f"obstacle[{k}].{w}", getattr(o, w), d) for k, o in enumerate(self.obstacle) for w in ("min", "max")]
+        if self.physics.gravity is not None:
+            checks.append(("physics.gravity", self.physics.gravity, d))
+        for k, pr in enumerate(self.probe):
+            if pr.kind == "pressure":
+                checks.append((f"probe[{k}].position", pr.position, d))
+            elif pr.kind == "height":
+                checks.append((f"probe[{k}].position", pr.position, d - 1))
+        for key, value, n in checks:
+            if value is None or len(value) != n:
+                raise ValueError(f"{key} = {value}: needs {n} numbers for dim = {d}")
+        return self
+
+    @property
+    def gravity(self) -> list[float]:
+        if self.physics.gravity is not None:
+            return list(self.physics.gravity)
+        g = [0.0] * self.dim
+        g[-1] = -9.81
+        return g

@@ -1,0 +1,114 @@
+"""Probes: the numbers an engineer reads off a run, one row per probe time in ``probes.csv``.
+
+Kinds (case key ``probe.kind``):
+
+pressure
+    Shepard-normalised kernel average of fluid pressure at a point, like a pressure sensor (Pa); 0 when dry.
+height
+    Free-surface elevation at x (2-D) or (x, y) (3-D): the highest point of the vertical line where the kernel
+    volume fraction sum_j V_j W is at least 1/2 (m above the floor), like a wave gauge.
+front
+    Largest x of fluid particles within 2 dx of the floor, plus dx/2 (m).
+force
+    Sum of the fluid forces on the obstacle's boundary particles (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
+kinetic_energy
+    sum 1/2 m |v|^2 over fluid particles (J, or J/m in 2-D).
+mass
+    total fluid mass (kg, or kg/m in 2-D).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..case.schema import Case
+from ..sph.interpolate import kernel_sums
+from ..state import Particles
+
+AXES = "xyz"
+
+
+class ProbeSet:
+    """Evaluates a case's probes on a cell-sorted state."""
+
+    def __init__(self, case: Case, h: float, kernel: int):
+        self.case = case
+        self.dim = case.dim
+        self.dx = case.particles.dx
+        self.h = h
+        self.kernel = kernel
+        self.columns: list[str] = ["t"]
+        for pr in case.probe:
+            if pr.kind == "force":
+                self.columns += [f"{pr.name}_{AXES[a]}" for a in range(self.dim)]
+            else:
+                self.columns.append(pr.name)
+        self.obstacle_index = {o.name: k for k, o in enumerate(case.obstacle)}
+        # vertical sample lines of the height gauges
+        height = case.tank.size[-1]
+        self._zs = np.arange(0.0, 1.25 * height, 0.25 * self.dx)
+        lines = []
+        for pr in case.probe:
+            if pr.kind == "height":
+                line = np.zeros((self._zs.size, 3))
+                line[:, : self.dim - 1] = pr.position
+                line[:, self.dim - 1] = self._zs
+                lines.append(line)
+        self._lines = np.concatenate(lines) if lines else np.zeros((0, 3))
+        pts = [pr.position + [0.0] * (3 - self.dim) for pr in case.probe if pr.kind == "pressure"]
+        self._points = np.array(pts, dtype=float).reshape(-1, 3)
+
+    def _sums(self, points: np.ndarray, s: Particles, field: np.ndarray, cells) -> tuple[np.ndarray, np.ndarray]:
+        g = cells.grid
+        ws = np.zeros(points.shape[0])
+        fs = np.zeros(points.shape[0])
+        if points.shape[0]:
+            kernel_sums(points, s.pos, s.rho, s.mass, field, s.fluid, cells.offsets, g.lo, 1.0 / g.cell, g.dims,
+                        self.kernel, self.h, self.dim, ws, fs)
+        return ws, fs
+
+    def sample(self, t: float, s: Particles, cells) -> list[float]:
+        """One row: t, then every probe's value(s). ``cells`` must hold the offsets of ``s``'s order."""
+        row = [t]
+        vert = self.dim - 1
+        fl = s.fluid == 1
+        pw, pf = self._sums(self._points, s, s.p, cells)
+        lw, _ = self._sums(self._lines, s, s.p, cells)
+        lw = lw.reshape(-1, self._zs.size) if self._zs.size else lw
+        ip = ih = 0
+        for pr in self.case.probe:
+            if pr.kind == "pressure":
+                row.append(float(pf[ip] / pw[ip]) if pw[ip] > 0.05 else 0.0)
+                ip += 1
+            elif pr.kind == "height":
+                row.append(self._surface(lw[ih]))
+                ih += 1
+            elif pr.kind == "front":
+                near = fl & (s.pos[:, vert] < 2.0 * self.dx)
+                row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
+            elif pr.kind == "force":
+                sel = (~fl) & (s.body == self.obstacle_index[pr.obstacle])
+                f = (s.mass[sel, None] * s.acc[sel, :]).sum(axis=0)
+                row += [float(v) for v in f[: self.dim]]
+            elif pr.kind == "kinetic_energy":
+                row.append(float(0.5 * np.sum(s.mass[fl] * np.sum(s.vel[fl] ** 2, axis=1))))
+            elif pr.kind == "mass":
+                row.append(float(np.sum(s.mass[fl])))
+        return row
+
+    def _surface(self, w: np.ndarray) -> float:
+        wet = np.nonzero(w >= 0.5)[0]
+        if wet.size == 0:
+            return 0.0
+        k = wet[-1]
+        if k + 1 >= w.size:
+            return float(self._zs[k])
+        # linear interpolation of the 1/2 crossing between samples k and k + 1
+        frac = (w[k] - 0.5) / (w[k] - w[k + 1]) if w[k] != w[k + 1] else 0.0
+        return float(self._zs[k] + frac * (self._zs[k + 1] - self._zs[k]))
+
+
+def probes_csv(columns: list[str], rows: list[list[float]]) -> str:
+    lines = [",".join(columns)]
+    lines += [",".join(f"{v:.9g}" for v in r) for r in rows]
+    return "\n".join(lines) + "\n"

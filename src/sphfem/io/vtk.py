@@ -1,0 +1,46 @@
+"""ParaView output: one ``.vtu`` per snapshot and part, and a ``.pvd`` time index (``vtk/sphfem.pvd``).
+
+Parts: ``fluid`` and ``boundary`` (walls and obstacles). Files are written atomically; the ``.pvd`` is rewritten
+after each complete snapshot, so it only ever lists whole files.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import meshio
+import numpy as np
+
+from .atomic import atomic_path, write_text
+
+
+def write_points_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray]) -> None:
+    """Points as VTK vertices with their data (vectors as (N, 3))."""
+    n = points.shape[0]
+    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))] if n else []
+    mesh = meshio.Mesh(points, cells, point_data=point_data)
+    with atomic_path(path) as tmp:
+        meshio.write(tmp, mesh, file_format="vtu", binary=True, compression="zlib")
+
+
+class PvdSeries:
+    """A ParaView collection: (time, part, file) entries, rewritten atomically as entries are added."""
+
+    def __init__(self, folder: Path, name: str = "sphfem"):
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.path = self.folder / f"{name}.pvd"
+        self.entries: list[tuple[float, int, str]] = []
+
+    def add(self, t: float, files: list[str]) -> None:
+        for part, f in enumerate(files):
+            self.entries.append((t, part, f))
+        rows = "\n".join(
+            f'    <DataSet timestep="{t:.9g}" group="" part="{part}" file={quoteattr(f)}/>' for t, part, f in self.entries
+        )
+        text = (
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+            f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n"
+        )
+        write_text(self.path, text)

@@ -1,0 +1,36 @@
+"""Equations of state p(rho) for weakly compressible SPH.
+
+linear
+    p = K (rho - rho0): the form of Ren & Shu (2020); the stiffness K is written as c0^2 so that c0 is the sound speed.
+tait
+    p = B ((rho/rho0)^gamma - 1), B = c0^2 rho0 / gamma (Monaghan 1994; Batchelor 1967).
+
+Dynamic boundary particles use the same law with rho clamped at rho >= rho0 (Crespo et al. 2007; DualSPHysics),
+so that walls push but never pull.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+LINEAR = 0
+TAIT = 1
+EOS: dict[str, int] = {"linear": LINEAR, "tait": TAIT}
+
+
+@nb.njit(cache=True, inline="always")
+def pressure(eid: int, rho: float, rho0: float, c0: float, gamma: float) -> float:
+    if eid == LINEAR:
+        return c0 * c0 * (rho - rho0)
+    b = c0 * c0 * rho0 / gamma
+    return b * ((rho / rho0) ** gamma - 1.0)
+
+
+def density_at_pressure(eid: int, p: float, rho0: float, c0: float, gamma: float) -> float:
+    """Inverse of :func:`pressure` (used for the hydrostatic initial state)."""
+    if eid == LINEAR:
+        return rho0 + p / (c0 * c0)
+    b = c0 * c0 * rho0 / gamma
+    return rho0 * math.pow(1.0 + p / b, 1.0 / gamma)

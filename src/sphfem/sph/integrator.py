@@ -1,0 +1,92 @@
+"""Leapfrog (kick-drift-kick) for SPH, one rate evaluation per step.
+
+    v^{n+1/2} = v^n + dt/2 a^n,   rho^{n+1/2} = rho^n + dt/2 drho^n,   x^{n+1} = x^n + dt v^{n+1/2}
+    (a, drho)^{n+1} = rates(x^{n+1}, v^{n+1/2}, rho^{n+1/2}, p(rho^{n+1/2} + dt/2 drho^n))
+    v^{n+1} = v^{n+1/2} + dt/2 a^{n+1},   rho^{n+1} = rho^{n+1/2} + dt/2 drho^{n+1}
+
+Density is kicked like velocity: a lagged full-step update rho^{n+1} = rho^n + dt drho^n is an explicit Euler
+step of the acoustic system and blows up in splashing fronts.
+
+Boundary particles do not move here (rigid walls; FEM-driven ones get their motion from the coupling) and
+their density is clamped at rho >= rho0 (DualSPHysics' DBC). Each function is one parallel loop over
+particles, so a step has few parallel regions (see README, "Threads").
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .eos import pressure
+
+
+@nb.njit(cache=True, parallel=True, fastmath=True)
+def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo, hi, outside):
+    """First half kick, drift, density half kick and equation of state. Marks particles outside [lo, hi].
+
+    ``rho`` becomes rho^{n+1/2}; ``p`` is the pressure of the predicted rho^{n+1/2} + dt/2 drho^n.
+    """
+    half = 0.5 * dt
+    for i in nb.prange(pos.shape[0]):
+        rho[i] += half * drho[i]
+        r = rho[i] + half * drho[i]
+        if fluid[i] == 1:
+            out = False
+            for d in range(3):
+                vel[i, d] += half * acc[i, d]
+                pos[i, d] += dt * vel[i, d]
+                x = pos[i, d]
+                if not (x >= lo[d] and x <= hi[d]):  # also catches NaN
+                    out = True
+            outside[i] = out
+        else:
+            if r < rho0:
+                r = rho0
+            outside[i] = False
+        p[i] = pressure(eid, r, rho0, c0, gamma)
+
+
+@nb.njit(cache=True, parallel=True, fastmath=True)
+def kick(vel, acc, rho, drho, fluid, dt, rho0, n_chunks, vmax2, amax2):
+    """Second half kick of velocity and density; per-chunk maxima of |v|^2 and |a|^2 over fluid particles (for the next time step).
+
+    A NaN in any velocity or acceleration propagates into the maxima, which the caller checks.
+    """
+    half = 0.5 * dt
+    n = vel.shape[0]
+    size = (n + n_chunks - 1) // n_chunks
+    for c in nb.prange(n_chunks):
+        vm = 0.0
+        am = 0.0
+        for i in range(c * size, min(n, (c + 1) * size)):
+            r = rho[i] + half * drho[i]
+            if fluid[i] == 0 and r < rho0:
+                r = rho0
+            rho[i] = r
+            if fluid[i] == 1:
+                a2 = 0.0
+                v2 = 0.0
+                for d in range(3):
+                    vel[i, d] += half * acc[i, d]
+                    a2 += acc[i, d] * acc[i, d]
+                    v2 += vel[i, d] * vel[i, d]
+                if not (v2 <= vm):
+                    vm = v2
+                if not (a2 <= am):
+                    am = a2
+        vmax2[c] = vm
+        amax2[c] = am
+
+
+def stable_dt(h: float, c0: float, vmax: float, amax: float, cfl: float, nu: float) -> float:
+    """CFL time step (Monaghan 1992; Morris et al. 1997 for viscosity):
+
+    dt = min(cfl * min(h / (c0 + vmax), sqrt(h / amax)), h^2 / (8 nu)).
+    """
+    dt = h / (c0 + vmax)
+    if amax > 0.0:
+        dt = min(dt, float(np.sqrt(h / amax)))
+    dt *= cfl
+    if nu > 0.0:
+        dt = min(dt, 0.125 * h * h / nu)
+    return dt

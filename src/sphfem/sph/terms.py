@@ -1,0 +1,134 @@
+"""SPH rate terms: continuity, pressure gradient, viscosity, density diffusion, gravity.
+
+One gather pass over the cell-sorted particles computes, for every particle i,
+
+* continuity (Monaghan 1992; multiphase-safe volume form):   drho_i = rho_i sum_j V_j v_ij . grad_i W_ij
+* delta-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
+  Fourtakas et al. (2019), fluid-fluid pairs only:
+  D_i = 2 delta h c0 sum_j [(rho_j - rho_i) - (rho^H_j - rho^H_i)] (x_ji . grad_i W_ij)/|x_ij|^2 V_j,
+  rho^H_j - rho^H_i = rho0 g . (x_j - x_i) / c0^2
+* pressure gradient, symmetric form (Monaghan 1992):   a_i = -sum_j m_j (p_i + p_j)/(rho_i rho_j) grad_i W_ij
+* viscosity: Monaghan (1992) artificial viscosity Pi_ij = -alpha c0 h (v_ij.x_ij)/(|x_ij|^2 + 0.01 h^2)/rho_ij
+  for approaching pairs; or laminar viscosity of Morris, Fox & Zhu (1997)
+  a_i += sum_j m_j (mu_i + mu_j)/(rho_i rho_j) (x_ij . grad_i W_ij)/(|x_ij|^2 + 0.01 h^2) v_ij,
+  or, with the ``muller`` kernel, Müller et al. (2003) as in Ren & Shu (2020):
+  a_i += mu/rho_i sum_j m_j (v_j - v_i)/rho_j lap W_visc(r)
+* gravity for fluid particles.
+
+Dynamic boundary particles (Crespo et al. 2007) take part: their density follows the continuity equation
+from fluid neighbours, and their "acceleration" is the fluid force on them divided by their mass (no gravity),
+which is exactly minus the force they exert on the fluid (pressure and viscous terms are antisymmetric in i, j).
+Boundary-boundary pairs are skipped.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from .kernels import MULLER, kernel_f, kernel_lap_visc
+from .neighbours import cell_coord
+
+ARTIFICIAL = 0
+LAMINAR = 1
+VISCOSITY: dict[str, int] = {"artificial": ARTIFICIAL, "laminar": LAMINAR}
+
+
+class PairParams(NamedTuple):
+    """Scalars of the pair pass (SI units); a plain tuple, so numba and a later GPU port can take it."""
+
+    dim: int
+    kernel: int
+    h: float
+    c0: float
+    rho0: float
+    viscosity: int
+    alpha: float
+    mu: float  # dynamic viscosity, Pa s (laminar)
+    delta: float  # 0 switches density diffusion off
+    gx: float
+    gy: float
+    gz: float
+
+
+@nb.njit(cache=True, parallel=True, fastmath=True)
+def compute_rates(pos, vel, rho, mass, p, fluid, offsets, lo, inv_cell, dims, prm, acc, drho):
+    """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``)."""
+    h = prm.h
+    supp2 = 4.0 * h * h
+    eta2 = 0.01 * h * h
+    dim = prm.dim
+    kid = prm.kernel
+    diff_coef = 2.0 * prm.delta * h * prm.c0
+    hyd = prm.rho0 / (prm.c0 * prm.c0)
+    for i in nb.prange(pos.shape[0]):
+        xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+        ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
+        rhoi = rho[i]
+        pi = p[i]
+        fi = fluid[i]
+        cx = cell_coord(xi, lo[0], inv_cell, dims[0])
+        cy = cell_coord(yi, lo[1], inv_cell, dims[1])
+        cz = cell_coord(zi, lo[2], inv_cell, dims[2])
+        x0 = max(cx - 1, 0)
+        x1 = min(cx + 1, dims[0] - 1)
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        cont = 0.0
+        diff = 0.0
+        for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
+            for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
+                row = dims[0] * (y + dims[1] * z)
+                for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
+                    fj = fluid[j]
+                    if fi == 0 and fj == 0:
+                        continue
+                    dx = xi - pos[j, 0]
+                    dy = yi - pos[j, 1]
+                    dz = zi - pos[j, 2]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    if r2 >= supp2 or j == i:
+                        continue
+                    r = math.sqrt(r2)
+                    f = kernel_f(kid, r, h, dim)
+                    du = ui - vel[j, 0]
+                    dv = vi - vel[j, 1]
+                    dw = wi - vel[j, 2]
+                    vdotr = du * dx + dv * dy + dw * dz
+                    rhoj = rho[j]
+                    mj = mass[j]
+                    vj = mj / rhoj
+                    cont += vj * vdotr * f
+                    if fi == 1 and fj == 1 and diff_coef > 0.0:
+                        drh = -hyd * (prm.gx * dx + prm.gy * dy + prm.gz * dz)
+                        diff -= ((rhoj - rhoi) - drh) * f * vj
+                    coef = (pi + p[j]) / (rhoi * rhoj)
+                    if prm.viscosity == ARTIFICIAL:
+                        if vdotr < 0.0:
+                            mu_ij = h * vdotr / (r2 + eta2)
+                            coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
+                    else:
+                        if kid == MULLER:
+                            lam = -prm.mu * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+                        else:
+                            lam = 2.0 * prm.mu / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                        ax += mj * lam * du
+                        ay += mj * lam * dv
+                        az += mj * lam * dw
+                    s = mj * coef * f
+                    ax -= s * dx
+                    ay -= s * dy
+                    az -= s * dz
+        drho[i] = rhoi * cont + diff_coef * diff
+        if fi == 1:
+            acc[i, 0] = ax + prm.gx
+            acc[i, 1] = ay + prm.gy
+            acc[i, 2] = az + prm.gz
+        else:
+            acc[i, 0] = ax
+            acc[i, 1] = ay
+            acc[i, 2] = az

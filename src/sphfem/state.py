@@ -1,0 +1,53 @@
+"""Typed particle state: one structure of arrays for fluid and boundary particles together.
+
+Particles are kept sorted by neighbour cell (the order changes every step); ``pid`` is the stable identity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+FLUID = 1
+BOUNDARY = 0
+
+
+@dataclass(slots=True)
+class Particles:
+    """All SPH particles. N particles; vectors always have 3 components (z = 0 in 2-D).
+
+    pos   (N, 3) float64, m
+    vel   (N, 3) float64, m/s
+    acc   (N, 3) float64, m/s^2 -- for boundary particles: fluid force / mass (no gravity)
+    rho   (N,)   float64, kg/m^3
+    drho  (N,)   float64, kg/m^3/s
+    p     (N,)   float64, Pa
+    mass  (N,)   float64, kg (per unit length in 2-D: kg/m)
+    fluid (N,)   uint8, 1 fluid, 0 boundary
+    body  (N,)   int32, fluid: block index; boundary: -1 tank walls, k >= 0 obstacle k
+    pid   (N,)   int64, stable particle id
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+    rho: np.ndarray
+    drho: np.ndarray
+    p: np.ndarray
+    mass: np.ndarray
+    fluid: np.ndarray
+    body: np.ndarray
+    pid: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.pos.shape[0]
+
+    def take(self, index: np.ndarray) -> "Particles":
+        """A new state holding particles ``index`` (a permutation or a subset), in that order."""
+        return Particles(*(np.ascontiguousarray(getattr(self, f.name)[index]) for f in fields(self)))
+
+    @property
+    def nbytes(self) -> int:
+        return sum(getattr(self, f.name).nbytes for f in fields(self))
