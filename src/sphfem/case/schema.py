@@ -26,7 +26,7 @@ class Section(BaseModel):
 
 class Particles(Section):
     dx: float = _f(..., "initial particle spacing", "m", gt=0.0)
-    h_over_dx: float = _f(1.3, "smoothing length h as a multiple of dx; the kernel support is 2h", "", ge=0.5, le=4.0)
+    h_over_dx: float = _f(1.5, "smoothing length h as a multiple of dx; the kernel support is 2h (1.5: Wendland gradient moment within 0.3 % on a lattice)", "", ge=0.5, le=4.0)
     boundary_layers: int = _f(3, "layers of dynamic boundary particles in walls and obstacles", "", ge=2, le=6)
     stagger: bool = _f(True, "offset every second wall layer by half a spacing (Crespo et al. 2007)")
 

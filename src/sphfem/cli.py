@@ -1,0 +1,125 @@
+"""Command line: ``sphfem run | check | bench``. Parsing and printing only; the physics lives elsewhere.
+
+Exit status: 0 done, 2 bad input (one line on stderr), 3 the run went unstable, 130 interrupted (Ctrl-C).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from importlib import resources
+from pathlib import Path
+
+from .case.load import CaseError, load_case
+
+# particle-steps per second assumed by `sphfem check` for its run-time estimate (2-core machine, see benchmarks/)
+ESTIMATE_RATE = 1.0e6
+
+
+def _err(msg: str) -> int:
+    print(f"sphfem: error: {msg}", file=sys.stderr)
+    return 2
+
+
+def _demo_text() -> str:
+    return resources.files("sphfem").joinpath("demo.toml").read_text()
+
+
+def _load(path: str | None, overrides: list[str]):
+    source = _demo_text() if path is None else path
+    return load_case(source, overrides)
+
+
+def _out_dir(path: str | None, case_path: str | None) -> Path:
+    if path is not None:
+        return Path(path)
+    stem = Path(case_path).stem if case_path else "demo"
+    out = Path("runs") / stem
+    k = 2
+    while out.exists() and any(out.iterdir()):
+        out = Path("runs") / f"{stem}-{k}"
+        k += 1
+    return out
+
+
+def cmd_run(args) -> int:
+    case = _load(args.case, args.set)
+    out = _out_dir(args.out, args.case)
+    from .simulation import Simulation
+
+    print(f"sphfem: {case.title} -> {out}", file=sys.stderr)
+    sim = Simulation(case, out)
+    summary = sim.run(progress=not args.quiet, echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
+    status = summary["status"]
+    if status.startswith("unstable"):
+        print(f"sphfem: run stopped: {status}; the last good output is kept in {out}", file=sys.stderr)
+        return 3
+    if status.startswith("interrupted"):
+        return 130
+    return 0
+
+
+def cmd_check(args) -> int:
+    case = _load(args.case, args.set)
+    from .simulation import build_particles
+    from .sph.integrator import stable_dt
+
+    state, d = build_particles(case)
+    n_fluid = int(state.fluid.sum())
+    n = state.n
+    ph = case.physics
+    g = float(math.sqrt(sum(v * v for v in case.gravity)))
+    dt = stable_dt(d.h, d.c0, 0.0, g, case.time.cfl, ph.nu if ph.viscosity == "laminar" else 0.0)
+    steps = case.time.end / dt
+    print(f"case        {case.title}")
+    print(f"dimension   {case.dim}-D")
+    print(f"particles   {n} ({n_fluid} fluid, {n - n_fluid} boundary)")
+    print(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
+    print(f"c0          {d.c0:.6g} m/s")
+    print(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
+    print(f"estimate    ~{steps * n / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import bench
+
+    print(json.dumps(bench(args.particles, args.steps)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="sphfem", description="SPH free-surface flows striking obstacles")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a case (the embedded demo without CASE)")
+    r.add_argument("case", nargs="?", help="case file (TOML)")
+    r.add_argument("--out", help="run folder (default runs/<case name>)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case key, e.g. time.end=0.2")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_run)
+    c = sub.add_parser("check", help="validate a case and print its size, h, c0, first dt and a run-time estimate")
+    c.add_argument("case", nargs="?", help="case file (TOML; the demo without it)")
+    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    c.set_defaults(func=cmd_check)
+    b = sub.add_parser("bench", help="time the SPHERIC Test 2 case; prints one JSON line")
+    b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
+    b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except CaseError as exc:
+        return _err(str(exc))
+    except KeyboardInterrupt:
+        print("sphfem: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,28 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "cases"
+REFERENCE = ROOT / "validation" / "reference"
+
+
+def read_probes(path: Path) -> dict[str, np.ndarray]:
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: data[name] for name in data.dtype.names}
+
+
+@pytest.fixture
+def run_case(tmp_path):
+    """Run a shipped case (with overrides) into a temporary folder; return (summary, probes, simulation)."""
+    from sphfem.case import load_case
+    from sphfem.simulation import Simulation
+
+    def _run(name: str, *overrides: str):
+        case = load_case(CASES / name, list(overrides))
+        sim = Simulation(case, tmp_path / name.removesuffix(".toml"))
+        summary = sim.run()
+        return summary, read_probes(sim.out_dir / "probes.csv"), sim
+
+    return _run
