@@ -28,7 +28,7 @@ from .geometry.lattice import box_shell, fluid_box, remove_inside, surface_heigh
 from .io.atomic import write_json, write_text
 from .io.probes import ProbeSet, probes_csv
 from .io.vtk import PvdSeries, write_points_vtu
-from .sph.eos import EOS, density_at_pressure, pressure
+from .sph.eos import EOS, density_at_pressure, pressures
 from .sph.integrator import kick, kick_drift, stable_dt
 from .sph.kernels import KERNELS
 from .sph.neighbours import CellList, Grid
@@ -70,7 +70,7 @@ def build_particles(case: Case) -> tuple[Particles, Derived]:
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     xf = np.concatenate(fluid_parts)
-    walls = tank_walls(size, dx, layers, case.particles.stagger)
+    walls = tank_walls(size, dx, layers, case.stagger)
     bound_parts = [walls]
     bound_body = [np.full(walls.shape[0], -1, dtype=np.int32)]
     for k, (lo, hi) in enumerate(obstacles):
@@ -91,7 +91,7 @@ def build_particles(case: Case) -> tuple[Particles, Derived]:
     def hydrostatic(points: np.ndarray, margin: float) -> np.ndarray:
         top = surface_height(points, blocks, margin)
         depth = np.where(np.isfinite(top), top - points[:, -1], 0.0)
-        return np.array([density_at_pressure(eid, ph.rho0 * gmag * d, ph.rho0, c0, ph.gamma) for d in depth])
+        return density_at_pressure(eid, ph.rho0 * gmag * np.maximum(depth, 0.0), ph.rho0, c0, ph.gamma)
 
     rho_f = hydrostatic(xf, 0.0)
     rho_b = np.maximum(hydrostatic(xb, (layers + 0.5) * dx), ph.rho0)
@@ -107,13 +107,14 @@ def build_particles(case: Case) -> tuple[Particles, Derived]:
         acc=np.zeros((n, 3)),
         rho=rho,
         drho=np.zeros(n),
-        p=np.array([pressure(eid, r, ph.rho0, c0, ph.gamma) for r in rho]),
+        p=np.zeros(n),
         mass=np.full(n, ph.rho0 * dx**dim),
         fluid=fluid,
         body=np.concatenate(fluid_body + bound_body),
         pid=np.arange(n, dtype=np.int64),
     )
-    h = case.particles.h_over_dx * dx
+    pressures(eid, state.rho, ph.rho0, c0, ph.gamma, state.p)
+    h = case.h_over_dx * dx
     pad = (layers + 1) * dx + 2.0 * h
     lo = np.zeros(3)
     hi = np.zeros(3)
@@ -227,7 +228,8 @@ class Simulation:
     # -- output ------------------------------------------------------------------------------------
     def resolved_case_toml(self) -> str:
         d = self.derived
-        return resolved_toml(self.case, {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]]}})
+        return resolved_toml(self.case, {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]]},
+                                         "particles": {"h_over_dx": self.case.h_over_dx, "stagger": self.case.stagger}})
 
     def _snapshot(self, pvd: PvdSeries, index: int) -> None:
         s = self.state
@@ -301,6 +303,7 @@ class Simulation:
         start = time.perf_counter()
         first_step_s = 0.0
         loop_start = start
+        last_refresh = start
         steps_at_loop = 0
         try:
             while self.t < t_end * (1 - 1e-12) and (case.time.max_steps == 0 or self.steps < case.time.max_steps):
@@ -320,9 +323,10 @@ class Simulation:
                         n_vtk += 1
                     self._write_probes()
                     next_vtk += interval
-                if bar is not None and self.steps % 20 == 0:
+                if bar is not None and time.perf_counter() - last_refresh > 0.5:
+                    last_refresh = time.perf_counter()
                     bar.n = min(self.t, t_end)
-                    el = time.perf_counter() - loop_start
+                    el = last_refresh - loop_start
                     bar.set_postfix_str(f"{(self.steps - steps_at_loop) / el if el > 0 else 0:.0f} steps/s", refresh=False)
                     bar.refresh()
         except KeyboardInterrupt:

@@ -37,7 +37,8 @@ def _describe(err: dict) -> str:
     kind = err["type"]
     value = err.get("input")
     if kind == "extra_forbidden":
-        return f"{key}: unknown key (value {value!r}); see docs/case-reference.md for the keys allowed"
+        what = "section" if isinstance(value, dict | list) and value and all(isinstance(v, dict) for v in (value if isinstance(value, list) else [value])) else "key"
+        return f"{key}: unknown {what}; see docs/case-reference.md for the keys allowed"
     if kind == "missing":
         what = "section" if key.count(".") == 0 and key in Case.model_fields and key not in ("dim", "title") else "key"
         return f"{key}: missing {what}"
@@ -116,6 +117,7 @@ def check_geometry(case: Case) -> None:
     dx = case.particles.dx
     size = case.tank.size
     tol = 1e-9 * max(size)
+    tank = " x ".join(f"[0, {s:g}]" for s in size)
     for k, s in enumerate(size):
         if s <= 0:
             raise CaseError(f"tank.size[{k}] = {s}: must be > 0")
@@ -128,7 +130,7 @@ def check_geometry(case: Case) -> None:
             if hi[a] - lo[a] < dx - tol:
                 raise CaseError(f"{key}: extent {hi[a] - lo[a]:g} m along axis {a} is below dx = {dx:g} (min {lo}, max {hi})")
             if lo[a] < -tol or hi[a] > size[a] + tol:
-                raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank [0, {size}]")
+                raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
     for k, b in enumerate(case.fluid):
         for m, o in enumerate(case.obstacle):
             if _boxes_overlap(b.min, b.max, o.min, o.max, tol):
@@ -146,7 +148,7 @@ def check_geometry(case: Case) -> None:
         if pr.position is not None:
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):
-                    raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank [0, {size}]")
+                    raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank {tank}")
     if case.physics.viscosity == "laminar" and case.physics.nu <= 0:
         raise CaseError(f"physics.nu = {case.physics.nu}: must be > 0 with viscosity = 'laminar'")
 

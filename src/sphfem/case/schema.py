@@ -26,9 +26,20 @@ class Section(BaseModel):
 
 class Particles(Section):
     dx: float = _f(..., "initial particle spacing", "m", gt=0.0)
-    h_over_dx: float = _f(1.5, "smoothing length h as a multiple of dx; the kernel support is 2h (1.5: Wendland gradient moment within 0.3 % on a lattice)", "", ge=0.5, le=4.0)
+    h_over_dx: float | None = _f(
+        None,
+        "smoothing length h / dx (kernel support 2h); default 2.0 in 2-D, sqrt(3) in 3-D: below these a square "
+        "lattice under gravity rearranges and a tank at rest keeps moving at ~1 % of sqrt(gH)",
+        "",
+        ge=0.5,
+        le=4.0,
+    )
     boundary_layers: int = _f(3, "layers of dynamic boundary particles in walls and obstacles", "", ge=2, le=6)
-    stagger: bool = _f(True, "offset every second wall layer by half a spacing (Crespo et al. 2007)")
+    stagger: bool | None = _f(
+        None,
+        "offset every second wall layer by half a spacing (Crespo et al. 2007); default on in 2-D, off in 3-D, "
+        "where staggered layers leave uneven edges and corners that keep a tank at rest moving",
+    )
 
 
 class Tank(Section):
@@ -120,6 +131,16 @@ class Case(Section):
             if value is None or len(value) != n:
                 raise ValueError(f"{key} = {value}: needs {n} numbers for dim = {d}")
         return self
+
+    @property
+    def h_over_dx(self) -> float:
+        if self.particles.h_over_dx is not None:
+            return self.particles.h_over_dx
+        return 2.0 if self.dim == 2 else 3.0**0.5
+
+    @property
+    def stagger(self) -> bool:
+        return self.particles.stagger if self.particles.stagger is not None else self.dim == 2
 
     @property
     def gravity(self) -> list[float]:

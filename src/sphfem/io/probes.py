@@ -8,7 +8,8 @@ height
     Free-surface elevation at x (2-D) or (x, y) (3-D): the highest point of the vertical line where the kernel
     volume fraction sum_j V_j W is at least 1/2 (m above the floor), like a wave gauge.
 front
-    Largest x of fluid particles within 2 dx of the floor, plus dx/2 (m).
+    Largest x of fluid particles touching the floor, i.e. within the kernel support 2h of its first particle
+    layer (at -dx/2), plus dx/2 (m).
 force
     Sum of the fluid forces on the obstacle's boundary particles (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
 kinetic_energy
@@ -84,7 +85,7 @@ class ProbeSet:
                 row.append(self._surface(lw[ih]))
                 ih += 1
             elif pr.kind == "front":
-                near = fl & (s.pos[:, vert] < 2.0 * self.dx)
+                near = fl & (s.pos[:, vert] < 2.0 * self.h - 0.5 * self.dx)
                 row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
             elif pr.kind == "force":
                 sel = (~fl) & (s.body == self.obstacle_index[pr.obstacle])

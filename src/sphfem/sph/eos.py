@@ -11,9 +11,8 @@ so that walls push but never pull.
 
 from __future__ import annotations
 
-import math
-
 import numba as nb
+import numpy as np
 
 LINEAR = 0
 TAIT = 1
@@ -28,9 +27,15 @@ def pressure(eid: int, rho: float, rho0: float, c0: float, gamma: float) -> floa
     return b * ((rho / rho0) ** gamma - 1.0)
 
 
-def density_at_pressure(eid: int, p: float, rho0: float, c0: float, gamma: float) -> float:
-    """Inverse of :func:`pressure` (used for the hydrostatic initial state)."""
+@nb.njit(cache=True)
+def pressures(eid: int, rho, rho0: float, c0: float, gamma: float, out) -> None:
+    for i in range(rho.shape[0]):
+        out[i] = pressure(eid, rho[i], rho0, c0, gamma)
+
+
+def density_at_pressure(eid: int, p, rho0: float, c0: float, gamma: float):
+    """Inverse of :func:`pressure` (used for the hydrostatic initial state); ``p`` a float or an array."""
     if eid == LINEAR:
         return rho0 + p / (c0 * c0)
     b = c0 * c0 * rho0 / gamma
-    return rho0 * math.pow(1.0 + p / b, 1.0 / gamma)
+    return rho0 * np.power(1.0 + p / b, 1.0 / gamma)

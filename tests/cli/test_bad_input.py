@@ -1,0 +1,86 @@
+"""Malformed case files: one line on stderr naming the key, exit status 2, never a traceback."""
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+GOOD = textwrap.dedent(
+    """
+    dim = 2
+    [particles]
+    dx = 0.01
+    [tank]
+    size = [1.0, 0.5]
+    [[fluid]]
+    min = [0.0, 0.0]
+    max = [0.3, 0.2]
+    [[obstacle]]
+    name = "block"
+    min = [0.6, 0.0]
+    max = [0.7, 0.1]
+    [time]
+    end = 0.01
+    [[probe]]
+    name = "F"
+    kind = "force"
+    obstacle = "block"
+    """
+)
+
+BAD = {
+    "unknown key": (GOOD.replace("dx = 0.01", "dx = 0.01\ndxx = 2"), "particles.dxx: unknown key"),
+    "unknown section": (GOOD + "\n[solver]\nfoo = 1\n", "solver: unknown section"),
+    "wrong type": (GOOD.replace("end = 0.01", 'end = "soon"'), "time.end = 'soon'"),
+    "negative dx": (GOOD.replace("dx = 0.01", "dx = -0.01"), "particles.dx = -0.01"),
+    "missing section": (GOOD.replace("[time]\nend = 0.01", ""), "time: missing section"),
+    "missing key": (GOOD.replace("size = [1.0, 0.5]", ""), "tank.size: missing"),
+    "invalid toml": (GOOD.replace("dim = 2", "dim = = 2"), "invalid TOML"),
+    "fluid outside tank": (GOOD.replace("max = [0.3, 0.2]", "max = [1.3, 0.2]"), "fluid[0]: box"),
+    "fluid overlaps obstacle": (GOOD.replace("max = [0.3, 0.2]", "max = [0.65, 0.2]"), "fluid[0] (fluid) overlaps obstacle[0]"),
+    "wrong vector length": (GOOD.replace("size = [1.0, 0.5]", "size = [1.0, 0.5, 1.0]"), "tank.size = [1.0, 0.5, 1.0]"),
+    "bad kernel name": (GOOD + "\n[physics]\nkernel = \"gauss\"\n", "physics.kernel = 'gauss'"),
+    "bad dim": (GOOD.replace("dim = 2", "dim = 4"), "dim = 4"),
+    "probe on unknown obstacle": (GOOD.replace('obstacle = "block"', 'obstacle = "wall"'), "probe[0].obstacle = 'wall'"),
+    "empty fluid list": ("fluid = []\n" + GOOD.replace("[[fluid]]\nmin = [0.0, 0.0]\nmax = [0.3, 0.2]", ""), "fluid = []"),
+    "dx too large": (GOOD.replace("dx = 0.01", "dx = 0.4"), "tank.size[1] = 0.5"),
+}
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "sphfem.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+@pytest.mark.parametrize("name", list(BAD))
+def test_bad_case_gives_one_line_and_status_2(tmp_path, name):
+    text, expected = BAD[name]
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    res = run_cli("check", str(path))
+    assert res.returncode == 2, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+    assert lines[0].startswith("sphfem: error: ")
+    assert expected in lines[0]
+
+
+def test_missing_file_and_bad_override(tmp_path):
+    res = run_cli("check", str(tmp_path / "nope.toml"))
+    assert res.returncode == 2 and "cannot read the case file" in res.stderr
+    path = tmp_path / "case.toml"
+    path.write_text(GOOD)
+    res = run_cli("check", str(path), "--set", "time.cfl=2")
+    assert res.returncode == 2 and "time.cfl = 2" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    res = run_cli("check", str(path), "--set", "time")
+    assert res.returncode == 2 and "expected KEY=VALUE" in res.stderr
+
+
+def test_good_case_checks(tmp_path):
+    path = tmp_path / "case.toml"
+    path.write_text(GOOD)
+    res = run_cli("check", str(path))
+    assert res.returncode == 0, res.stderr
+    assert "particles" in res.stdout and "c0" in res.stdout and "first dt" in res.stdout

@@ -1,0 +1,121 @@
+"""`sphfem run`: the demo, every shipped case for a few steps, the run folder, Ctrl-C and unstable runs."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import meshio
+import numpy as np
+import pytest
+
+from sphfem.case import load_case
+from sphfem.simulation import Simulation
+from tests.conftest import CASES, read_probes
+
+
+def sphfem(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "sphfem.cli", *args], capture_output=True, text=True, timeout=600, **kw)
+
+
+def check_run_folder(out):
+    assert not list(out.rglob("*.part*")), "temporary files left behind"
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("n_fluid", "n_boundary", "steps", "t_end", "wall_s", "compile_s", "particle_steps_per_s",
+                "removed_particles", "sphfem_version"):
+        assert key in summary
+    probes = read_probes(out / "probes.csv")
+    assert probes["t"][0] == 0.0 and np.all(np.diff(probes["t"]) > 0)
+    pvd = ET.parse(out / "vtk" / "sphfem.pvd").getroot()
+    files = [d.get("file") for d in pvd.iter("DataSet")]
+    assert files and all((out / "vtk" / f).exists() for f in files)
+    mesh = meshio.read(out / "vtk" / files[-2])
+    assert {"velocity", "density", "pressure"} <= set(mesh.point_data)
+    # the resolved case is a valid case with every default filled in
+    resolved = load_case(out / "case.resolved.toml")
+    assert resolved.physics.c0 is not None and resolved.particles.h_over_dx is not None
+    return summary, probes
+
+
+def test_demo(tmp_path):
+    out = tmp_path / "demo"
+    res = sphfem("run", "--out", str(out), "--set", "time.end=0.01", "--set", "output.interval=0.005", "--quiet")
+    assert res.returncode == 0, res.stderr
+    summary, probes = check_run_folder(out)
+    assert summary["status"] == "completed" and summary["t_end"] == pytest.approx(0.01)
+    assert {"front", "F_block_x", "F_block_y", "p_block", "H_0.3", "energy"} <= set(probes)
+    assert probes["H_0.3"][0] == pytest.approx(0.3, abs=0.01)
+
+
+SHIPPED = sorted(p.name for p in CASES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_case_runs_a_few_steps(tmp_path, name):
+    case = load_case(CASES / name)
+    coarse = ["time.max_steps=3", "output.interval=0"]
+    if case.dim == 3:
+        coarse.append("particles.dx=0.05")
+    case = load_case(CASES / name, coarse)
+    sim = Simulation(case, tmp_path / "run")
+    summary = sim.run()
+    assert summary["status"] == "completed" and summary["steps"] == 3
+    check_run_folder(tmp_path / "run")
+
+
+def test_unstable_run_stops_with_diagnosis_and_keeps_output(tmp_path):
+    out = tmp_path / "unstable"
+    res = sphfem("run", str(CASES / "dam_break_2d.toml"), "--out", str(out), "--quiet",
+                 "--set", "time.dt_collapse=0.9", "--set", "output.interval=0.002")
+    assert res.returncode == 3, res.stderr
+    assert "time step collapsed" in res.stderr
+    summary, _ = check_run_folder(out)
+    assert summary["status"].startswith("unstable: time step collapsed")
+
+
+def test_nan_is_caught(tmp_path):
+    case = load_case(CASES / "dam_break_2d.toml", ["output.interval=0.001"])
+    sim = Simulation(case, tmp_path / "nan")
+
+    def poison(s):
+        if s.steps == 20:
+            s.state.acc[np.argmax(s.state.fluid), 0] = np.nan
+
+    sim.hooks.append(poison)
+    summary = sim.run()
+    assert summary["status"].startswith("unstable") and "non-finite" in summary["status"]
+    assert summary["steps"] == 21
+    check_run_folder(tmp_path / "nan")
+
+
+def test_particle_leaving_the_domain_is_removed_and_counted():
+    case = load_case(CASES / "dam_break_2d.toml", ["time.max_steps=10", "output.vtk=false"])
+    sim = Simulation(case)
+
+    def fling(s):
+        if s.steps == 3:
+            i = int(np.argmax(s.state.fluid))
+            s.state.vel[i] = [0.0, 1e4, 0.0]
+
+    sim.hooks.append(fling)
+    summary = sim.run()
+    assert summary["status"] == "completed"
+    assert summary["removed_particles"] == 1 and summary["n_fluid"] == sim.n_fluid0 - 1
+
+
+def test_ctrl_c_stops_cleanly(tmp_path):
+    out = tmp_path / "interrupted"
+    proc = subprocess.Popen([sys.executable, "-m", "sphfem.cli", "run", str(CASES / "dam_break_2d.toml"), "--out",
+                             str(out), "--quiet", "--set", "output.interval=0.002"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list((out / "vtk").glob("fluid_*.vtu"))) < 3:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    summary, _ = check_run_folder(out)
+    assert summary["status"].startswith("interrupted")

@@ -1,0 +1,48 @@
+"""Tanks at rest: pressure against rho g (H - z), no drift, no wall penetration, mass conserved."""
+
+import numpy as np
+import pytest
+
+RHO, G = 1000.0, 9.81
+
+
+def settled_mean(probes, name, after):
+    sel = probes["t"] >= after
+    return probes[name][sel].mean()
+
+
+def test_hydrostatic_2d(run_case):
+    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false")
+    assert summary["status"] == "completed"
+    dx, depth = 0.02, 1.0
+    # time-average over the last 0.5 s (several acoustic periods 4H/c0 = 0.13 s)
+    p_bottom = settled_mean(probes, "p_bottom", 1.5)
+    p_mid = settled_mean(probes, "p_mid", 1.5)
+    assert p_bottom == pytest.approx(RHO * G * (depth - dx / 2), rel=0.03)
+    assert p_mid == pytest.approx(RHO * G * depth / 2, rel=0.03)
+    s = sim.state
+    fl = s.fluid == 1
+    vmax = np.linalg.norm(s.vel[fl], axis=1).max()
+    assert vmax < 0.01 * np.sqrt(G * depth)
+    # no fluid particle inside or beyond a wall (wall faces at x = 0, x = 1, y = 0)
+    assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < 1.0 and s.pos[fl, 1].min() > 0
+    assert summary["removed_particles"] == 0
+    np.testing.assert_allclose(probes["mass"], probes["mass"][0], rtol=1e-13, atol=0)
+
+
+def test_hydrostatic_3d(run_case, tmp_path):
+    """A small 3-D tank at rest, within 5 % of hydrostatic."""
+    summary, probes, sim = run_case("hydrostatic_3d.toml", "output.vtk=false")
+    assert summary["status"] == "completed"
+    s = sim.state
+    fl = s.fluid == 1
+    # particle pressures against the hydrostatic law, away from the free surface
+    depth = 0.4
+    z = s.pos[fl, 2]
+    deep = z < 0.6 * depth
+    expect = RHO * G * (depth - z[deep])
+    rel = np.abs(s.p[fl][deep].mean() - expect.mean()) / expect.mean()
+    assert rel < 0.05
+    assert settled_mean(probes, "p_bottom", 0.6) == pytest.approx(RHO * G * (depth - 0.01), rel=0.05)
+    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.02 * np.sqrt(G * depth)
+    assert summary["removed_particles"] == 0
