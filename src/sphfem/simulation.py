@@ -29,7 +29,7 @@ from .io.atomic import write_json, write_text
 from .io.probes import ProbeSet, probes_csv
 from .io.vtk import PvdSeries, write_points_vtu
 from .sph.eos import EOS, density_at_pressure, pressures
-from .sph.integrator import kick, kick_drift, stable_dt
+from .sph.integrator import KEEP, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
 from .sph.kernels import KERNELS
 from .sph.neighbours import CellList, Grid
 from .sph.terms import VISCOSITY, PairParams, compute_rates
@@ -158,6 +158,7 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.removed = 0
+        self.removed_outside = 0
         self.removed_mass = 0.0
         self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
         self.probes = ProbeSet(case, d.h, KERNELS[ph.kernel])
@@ -186,15 +187,18 @@ class Simulation:
         kick(s.vel, s.acc, s.rho, s.drho, s.fluid, dt, self.case.physics.rho0, self.n_chunks, self._vmax2, self._amax2)
         return math.sqrt(float(np.max(self._vmax2))), math.sqrt(float(np.max(self._amax2)))
 
-    def _remove_outside(self, outside: np.ndarray) -> None:
+    def _remove_flagged(self, flag: np.ndarray) -> None:
         s = self.state
-        self.removed += int(outside.sum())
-        self.removed_mass += float(s.mass[outside].sum())
-        self.state = s.take(np.nonzero(~outside)[0])
+        gone = flag != KEEP
+        self.removed += int(gone.sum())
+        self.removed_outside += int(np.sum(flag == OUT_OF_DOMAIN))
+        self.removed_mass += float(s.mass[gone].sum())
+        self.state = s.take(np.nonzero(~gone)[0])
         if self.removed > self.case.time.max_removed * self.n_fluid0:
             raise Unstable(
-                f"{self.removed} fluid particles ({100 * self.removed / self.n_fluid0:.1f} %) have left the domain "
-                f"by t = {self.t:.6g} s (limit time.max_removed = {self.case.time.max_removed}); "
+                f"{self.removed} fluid particles ({100 * self.removed / self.n_fluid0:.1f} %) removed by t = {self.t:.6g} s, "
+                f"{self.removed_outside} outside the domain and {self.removed - self.removed_outside} with density "
+                f"outside physics.density_limits (limit time.max_removed = {self.case.time.max_removed}); "
                 "the flow is unstable or the tank too small"
             )
 
@@ -204,13 +208,13 @@ class Simulation:
         d = self.derived
         ph = self.case.physics
         dt = self.dt
-        outside = np.empty(s.n, dtype=np.bool_)
+        flag = np.empty(s.n, dtype=np.uint8)
         kick_drift(s.pos, s.vel, s.acc, s.rho, s.drho, s.p, s.fluid, dt, self._eos, ph.rho0, d.c0, ph.gamma,
-                   d.domain_lo, d.domain_hi, outside)
+                   d.domain_lo, d.domain_hi, ph.density_limits[0] * ph.rho0, ph.density_limits[1] * ph.rho0, flag)
         self.t += dt
         self.steps += 1
-        if outside.any():
-            self._remove_outside(outside)
+        if flag.any():
+            self._remove_flagged(flag)
         self._sort()
         self._rates()
         vmax, amax = self._maxima_after_kick(dt)
@@ -265,6 +269,8 @@ class Simulation:
             "compile_s": compile_s,
             "particle_steps_per_s": rate,
             "removed_particles": self.removed,
+            "removed_outside_domain": self.removed_outside,
+            "removed_bad_density": self.removed - self.removed_outside,
             "removed_mass": self.removed_mass,
             "sphfem_version": __version__,
             "git": _git_hash(),

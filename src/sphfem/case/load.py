@@ -149,6 +149,9 @@ def check_geometry(case: Case) -> None:
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):
                     raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank {tank}")
+    lo, hi = case.physics.density_limits
+    if not 0 < lo < 1 < hi:
+        raise CaseError(f"physics.density_limits = {[lo, hi]}: needs 0 < lo < 1 < hi (fractions of rho0)")
     if case.physics.viscosity == "laminar" and case.physics.nu <= 0:
         raise CaseError(f"physics.nu = {case.physics.nu}: must be > 0 with viscosity = 'laminar'")
 

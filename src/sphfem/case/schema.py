@@ -65,13 +65,21 @@ class Physics(Section):
     eos: Literal["linear", "tait"] = _f("linear", "equation of state: 'linear' p = c0^2 (rho - rho0) (Ren & Shu 2020), 'tait'")
     gamma: float = _f(7.0, "Tait exponent", "", gt=0.0)
     c0: float | None = _f(None, "speed of sound; default c0_factor * sqrt(g H_max)", "m/s", gt=0.0)
-    c0_factor: float = _f(10.0, "c0 = c0_factor * sqrt(|g| H_max), H_max the highest fluid top above the floor", "", gt=0.0)
+    c0_factor: float = _f(10.0, "c0 = c0_factor * sqrt(g H_max), g = the magnitude of gravity, H_max the highest fluid top above the floor", "", gt=0.0)
     kernel: Literal["wendland_c2", "cubic_spline", "muller"] = _f("wendland_c2", "smoothing kernel")
     viscosity: Literal["artificial", "laminar"] = _f("artificial", "viscosity model")
     alpha: float = _f(0.01, "artificial viscosity coefficient (Monaghan 1992)", "", ge=0.0)
     nu: float = _f(1.0e-6, "kinematic viscosity for 'laminar'", "m^2/s", ge=0.0)
     density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
     delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)
+    density_limits: list[float] = _f(
+        [0.7, 1.3],
+        "fluid particles whose density leaves [lo, hi] * rho0 are removed and counted (DualSPHysics' RhopOut): "
+        "a weakly compressible fluid never gets there, exploding spray does",
+        "",
+        min_length=2,
+        max_length=2,
+    )
 
 
 class Time(Section):

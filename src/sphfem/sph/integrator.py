@@ -19,34 +19,45 @@ import numpy as np
 
 from .eos import pressure
 
+# fast-math without "no NaNs / no infinities", so that the NaN checks below stay in the compiled code
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
-@nb.njit(cache=True, parallel=True, fastmath=True)
-def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo, hi, outside):
-    """First half kick, drift, density half kick and equation of state. Marks particles outside [lo, hi].
+KEEP = 0
+OUT_OF_DOMAIN = 1
+BAD_DENSITY = 2
+
+
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo, hi, rho_lo, rho_hi, flag):
+    """First half kick, drift, density half kick and equation of state.
 
     ``rho`` becomes rho^{n+1/2}; ``p`` is the pressure of the predicted rho^{n+1/2} + dt/2 drho^n.
+    ``flag`` marks fluid particles to remove: OUT_OF_DOMAIN outside [lo, hi] (or NaN), BAD_DENSITY with the
+    predicted density outside [rho_lo, rho_hi] (DualSPHysics' "RhopOut" safeguard against exploding spray).
     """
     half = 0.5 * dt
     for i in nb.prange(pos.shape[0]):
         rho[i] += half * drho[i]
         r = rho[i] + half * drho[i]
         if fluid[i] == 1:
-            out = False
+            f = KEEP
             for d in range(3):
                 vel[i, d] += half * acc[i, d]
                 pos[i, d] += dt * vel[i, d]
                 x = pos[i, d]
                 if not (x >= lo[d] and x <= hi[d]):  # also catches NaN
-                    out = True
-            outside[i] = out
+                    f = OUT_OF_DOMAIN
+            if f == KEEP and not (r >= rho_lo and r <= rho_hi):
+                f = BAD_DENSITY
+            flag[i] = f
         else:
             if r < rho0:
                 r = rho0
-            outside[i] = False
+            flag[i] = KEEP
         p[i] = pressure(eid, r, rho0, c0, gamma)
 
 
-@nb.njit(cache=True, parallel=True, fastmath=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kick(vel, acc, rho, drho, fluid, dt, rho0, n_chunks, vmax2, amax2):
     """Second half kick of velocity and density; per-chunk maxima of |v|^2 and |a|^2 over fluid particles (for the next time step).
 

@@ -29,6 +29,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc
 from .neighbours import cell_coord
 
@@ -54,7 +55,7 @@ class PairParams(NamedTuple):
     gz: float
 
 
-@nb.njit(cache=True, parallel=True, fastmath=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, rho, mass, p, fluid, offsets, lo, inv_cell, dims, prm, acc, drho):
     """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``)."""
     h = prm.h
