@@ -28,7 +28,7 @@ def main() -> None:
     for ax, t in zip(axes, times):
         while sim.t < t:
             sim.step()
-            force.append((sim.t, *sim.probes.sample(sim.t, sim.state, sim.cells)[2:4]))
+            force.append((sim.t, *sim.sample()[2:4]))
         s = sim.state
         fl = s.fluid == 1
         sc = ax.scatter(s.pos[fl, 0], s.pos[fl, 1], c=s.p[fl] / 1e3, s=1.5, cmap="viridis", vmin=0, vmax=4)

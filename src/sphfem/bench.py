@@ -69,11 +69,12 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2) -> dict:
     elapsed = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    s, g = sim.state, sim.grid
+    fluid = sim.fluid
+    s, g = fluid.state, fluid.grid
     counts = np.zeros(s.n, dtype=np.int64)
-    count_pairs(s.pos, s.fluid, sim.cells.offsets, g.lo, 1.0 / g.cell, g.dims, 2.0 * sim.derived.h, counts)
+    count_pairs(s.pos, s.fluid, fluid.cells.offsets, g.lo, 1.0 / g.cell, g.dims, 2.0 * fluid.derived.h, counts)
     fl = s.fluid == 1
-    persistent = s.nbytes + sim.cells.nbytes
+    persistent = s.nbytes + fluid.cells.nbytes
     return {
         "particles": s.n,
         "fluid": int(fl.sum()),

@@ -50,7 +50,7 @@ def cmd_run(args) -> int:
     from .simulation import Simulation
 
     print(f"sphfem: {case.title} -> {out}", file=sys.stderr)
-    sim = Simulation(case, out)
+    sim = Simulation(case, out, Path(args.case).parent if args.case else None)
     summary = sim.run(progress=not args.quiet, echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
     status = summary["status"]
     if status.startswith("unstable"):
@@ -63,23 +63,41 @@ def cmd_run(args) -> int:
 
 def cmd_check(args) -> int:
     case = _load(args.case, args.set)
-    from .simulation import build_particles
+    from .fem.body import build_mesh
+    from .fem.dynamics import stable_dt as solid_dt
+    from .fem.materials import lame
     from .sph.integrator import stable_dt
+    from .sph.system import build_particles
 
-    state, d = build_particles(case)
-    n_fluid = int(state.fluid.sum())
-    n = state.n
-    ph = case.physics
-    g = float(math.sqrt(sum(v * v for v in case.gravity)))
-    dt = stable_dt(d.h, d.c0, 0.0, g, case.time.cfl, ph.nu if ph.viscosity == "laminar" else 0.0)
-    steps = case.time.end / dt
     print(f"case        {case.title}")
     print(f"dimension   {case.dim}-D")
-    print(f"particles   {n} ({n_fluid} fluid, {n - n_fluid} boundary)")
-    print(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
-    print(f"c0          {d.c0:.6g} m/s")
-    print(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
-    print(f"estimate    ~{steps * n / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
+    dts = []
+    work = 0
+    if case.fluid:
+        state, d = build_particles(case)
+        n_fluid = int(state.fluid.sum())
+        ph = case.physics
+        g = float(math.sqrt(sum(v * v for v in case.gravity)))
+        dts.append(stable_dt(d.h, d.c0, 0.0, g, case.time.cfl, ph.nu if ph.viscosity == "laminar" else 0.0))
+        work += state.n
+        print(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
+        print(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
+        print(f"c0          {d.c0:.6g} m/s")
+    base = Path(args.case).parent if args.case else None
+    for k, spec in enumerate(case.solid):
+        mesh = build_mesh(spec, base, f"solid[{k}]")
+        lam, mu = lame(spec.E, spec.nu, case.dim == 2 and spec.plane == "stress")
+        dt_s = spec.cfl * solid_dt(mesh, lam, mu, spec.density)
+        if spec.analysis == "dynamic":
+            dts.append(dt_s)
+        work += len(mesh.points)
+        print(f"solid       {spec.name}: {len(mesh.points)} nodes, {len(mesh.cells)} {spec.element} elements, "
+              f"{spec.analysis}, element dt {dt_s:.4g} s")
+    if dts:
+        dt = min(dts)
+        steps = case.time.end / dt
+        print(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
+        print(f"estimate    ~{steps * work / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
     return 0
 
 

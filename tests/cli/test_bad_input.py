@@ -43,7 +43,7 @@ BAD = {
     "bad kernel name": (GOOD + "\n[physics]\nkernel = \"gauss\"\n", "physics.kernel = 'gauss'"),
     "bad dim": (GOOD.replace("dim = 2", "dim = 4"), "dim = 4"),
     "probe on unknown obstacle": (GOOD.replace('obstacle = "block"', 'obstacle = "wall"'), "probe[0].obstacle = 'wall'"),
-    "empty fluid list": ("fluid = []\n" + GOOD.replace("[[fluid]]\nmin = [0.0, 0.0]\nmax = [0.3, 0.2]", ""), "fluid = []"),
+    "empty fluid list": ("fluid = []\n" + GOOD.replace("[[fluid]]\nmin = [0.0, 0.0]\nmax = [0.3, 0.2]", ""), "neither [[fluid]] nor [[solid]]"),
     "dx too large": (GOOD.replace("dx = 0.01", "dx = 0.4"), "tank.size[1] = 0.5"),
 }
 

@@ -45,8 +45,8 @@ def test_demo(tmp_path):
     assert res.returncode == 0, res.stderr
     summary, probes = check_run_folder(out)
     assert summary["status"] == "completed" and summary["t_end"] == pytest.approx(0.01)
-    assert {"front", "F_block_x", "F_block_y", "p_block", "H_0.3", "energy"} <= set(probes)
-    assert probes["H_0.3"][0] == pytest.approx(0.3, abs=0.01)
+    assert {"front", "F_block_x", "F_block_y", "p_block", "H_column", "energy"} <= set(probes)
+    assert probes["H_column"][0] == pytest.approx(0.3, abs=0.01)
 
 
 SHIPPED = sorted(p.name for p in CASES.glob("*.toml"))
@@ -86,7 +86,7 @@ def test_nan_is_caught(tmp_path):
     sim.hooks.append(poison)
     summary = sim.run()
     assert summary["status"].startswith("unstable") and "non-finite" in summary["status"]
-    assert summary["steps"] == 21
+    assert summary["steps"] == 20  # the step that met the NaN is not counted
     check_run_folder(tmp_path / "nan")
 
 
@@ -102,7 +102,7 @@ def test_particle_leaving_the_domain_is_removed_and_counted():
     sim.hooks.append(fling)
     summary = sim.run()
     assert summary["status"] == "completed"
-    assert summary["removed_particles"] == 1 and summary["n_fluid"] == sim.n_fluid0 - 1
+    assert summary["removed_particles"] == 1 and summary["n_fluid"] == sim.fluid.n_fluid0 - 1
 
 
 def test_ctrl_c_stops_cleanly(tmp_path):

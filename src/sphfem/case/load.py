@@ -114,6 +114,18 @@ def _boxes_overlap(a0, a1, b0, b1, tol) -> bool:
 
 def check_geometry(case: Case) -> None:
     """Checks that need more than one key: boxes inside the tank, no fluid in an obstacle, probe references."""
+    solid_names = [b.name for b in case.solid]
+    for n in solid_names:
+        if solid_names.count(n) > 1:
+            raise CaseError(f"solid.name = {n!r}: used twice; names must be unique")
+    for k, pr in enumerate(case.probe):
+        if pr.kind in ("displacement", "von_mises_max", "reaction"):
+            if pr.solid not in solid_names:
+                raise CaseError(f"probe[{k}].solid = {pr.solid!r}: no such solid (have {solid_names})")
+        elif not case.fluid:
+            raise CaseError(f"probe[{k}].kind = {pr.kind!r}: a fluid probe in a case without fluid")
+    if case.tank is None:
+        return
     dx = case.particles.dx
     size = case.tank.size
     tol = 1e-9 * max(size)
@@ -145,7 +157,7 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"probe[{k}].name = {pr.name!r}: must be unique and not 't'")
         if pr.kind == "force" and pr.obstacle not in names:
             raise CaseError(f"probe[{k}].obstacle = {pr.obstacle!r}: no such obstacle (have {names})")
-        if pr.position is not None:
+        if pr.position is not None and pr.kind in ("pressure", "height"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):
                     raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank {tank}")

@@ -38,6 +38,30 @@ def _default(field) -> str:
     return f"`{field.default!r}`".replace("'", '"')
 
 
+def _section(model: type[BaseModel], title: str, description: str | None, optional: bool) -> list[str]:
+    lines = ["", f"## {title}", ""]
+    if description:
+        lines += [description, ""]
+    if optional:
+        lines += ["Optional section.", ""]
+    lines += ["| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
+    nested = []
+    for key, sub in model.model_fields.items():
+        inner = _model_of(sub.annotation)
+        if inner is not None:
+            nested.append((key, sub, inner))
+            continue
+        unit = (sub.json_schema_extra or {}).get("unit", "")
+        lines.append(f"| `{key}` | {_type_name(sub.annotation)} | {_default(sub)} | {unit} | {sub.description or ''} |")
+    path = title.strip("[]")
+    for key, sub, inner in nested:
+        table = typing.get_origin(sub.annotation) is list
+        name = f"{path}.{key}"
+        lines += _section(inner, f"[[{name}]]" if table else f"[{name}]", sub.description,
+                          not sub.is_required() and not table)
+    return lines
+
+
 def render() -> str:
     lines = ["# Case file reference", "",
              "Generated from `sphfem.case.schema` (`python -m sphfem.case.reference`). Unknown keys are errors.", ""]
@@ -51,15 +75,8 @@ def render() -> str:
         if model is None:
             continue
         table = typing.get_origin(f.annotation) is list
-        lines += ["", f"## {'[[' + name + ']]' if table else '[' + name + ']'}", ""]
-        if f.description:
-            lines += [f.description, ""]
-        if not f.is_required() and not table:
-            lines += ["Optional section.", ""]
-        lines += ["| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
-        for key, sub in model.model_fields.items():
-            unit = (sub.json_schema_extra or {}).get("unit", "")
-            lines.append(f"| `{key}` | {_type_name(sub.annotation)} | {_default(sub)} | {unit} | {sub.description or ''} |")
+        lines += _section(model, f"[[{name}]]" if table else f"[{name}]", f.description,
+                          not f.is_required() and not table)
     return "\n".join(lines) + "\n"
 
 

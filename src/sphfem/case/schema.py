@@ -96,42 +96,121 @@ class Output(Section):
     vtk: bool = _f(True, "write vtk/*.vtu snapshots and vtk/sphfem.pvd")
 
 
-ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass"]
+class MeshSpec(Section):
+    kind: Literal["rectangle", "box", "polygon", "file"] = _f(
+        ..., "'rectangle' (2-D) and 'box' (3-D): structured; 'polygon': Delaunay (2-D); 'file': any mesh meshio reads")
+    min: list[float] | None = _f(None, "rectangle / box: lower corner", "m")
+    max: list[float] | None = _f(None, "rectangle / box: upper corner", "m")
+    divisions: list[int] | None = _f(None, "rectangle / box: cells per axis (each split into 2 triangles / 6 tetrahedra)")
+    vertices: list[list[float]] | None = _f(None, "polygon: corner points in order", "m")
+    size: float | None = _f(None, "polygon: element size", "m", gt=0.0)
+    path: str | None = _f(None, "file: mesh file, relative to the case file")
+
+
+class Fix(Section):
+    min: list[float] = _f(..., "lower corner of the region whose nodes are held", "m")
+    max: list[float] = _f(..., "upper corner of the region", "m")
+    components: list[int] | None = _f(None, "held components (0 = x, 1 = y, 2 = z); default all")
+    displacement: list[float] | None = _f(None, "prescribed displacement of the held components; default 0", "m")
+
+
+class Load(Section):
+    kind: Literal["gravity", "nodal", "pressure"] = _f(..., "body force, a force at the node nearest a point, or a pressure on boundary faces")
+    acceleration: list[float] | None = _f(None, "gravity: acceleration; default physics.gravity", "m/s^2")
+    position: list[float] | None = _f(None, "nodal: where the force acts (nearest node)", "m")
+    force: list[float] | None = _f(None, "nodal: the force (in 2-D on the whole thickness)", "N")
+    min: list[float] | None = _f(None, "pressure: lower corner of the region holding the loaded faces", "m")
+    max: list[float] | None = _f(None, "pressure: upper corner of the region", "m")
+    pressure: float | None = _f(None, "pressure: value, positive pushes into the body", "Pa")
+
+
+class Solid(Section):
+    name: str = _f(..., "name used by probes")
+    mesh: MeshSpec
+    element: Literal["t3", "t6", "t4", "t10"] = _f(..., "t3 / t6 triangles (2-D), t4 / t10 tetrahedra (3-D)")
+    material: Literal["linear", "svk", "neo_hookean"] = _f("linear", "linear (small strain), St. Venant-Kirchhoff or Neo-Hookean")
+    E: float = _f(..., "Young's modulus", "Pa", gt=0.0)
+    nu: float = _f(..., "Poisson's ratio", "", gt=-1.0, lt=0.5)
+    density: float = _f(..., "density", "kg/m^3", gt=0.0)
+    plane: Literal["strain", "stress"] = _f("strain", "2-D: plane strain or plane stress")
+    thickness: float = _f(1.0, "2-D: out-of-plane thickness (forces and masses scale with it)", "m", gt=0.0)
+    damping: list[float] = _f([0.0, 0.0], "Rayleigh damping [alpha (1/s), beta (s)]: C = alpha M + beta K", "", min_length=2, max_length=2)
+    analysis: Literal["dynamic", "static"] = _f("dynamic", "explicit dynamics, or one linear static solve")
+    cfl: float = _f(0.8, "solid time step as a fraction of l_min / c_d", "", gt=0.0, le=1.0)
+    fix: list[Fix] = Field(default_factory=list, description="held nodes ([[solid.fix]] tables)")
+    load: list[Load] = Field(default_factory=list, description="loads ([[solid.load]] tables)")
+
+
+ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass", "displacement", "von_mises_max",
+                    "reaction"]
 
 
 class Probe(Section):
-    name: str = _f(..., "column name in probes.csv")
+    name: str = _f(..., "column name in probes.csv: letters, digits and _, not starting with a digit",
+                   pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
     kind: ProbeKind = _f(..., "what is measured")
     position: list[float] | None = _f(
         None,
-        "'pressure': the point; 'height': [x] in 2-D, [x, y] in 3-D",
+        "'pressure', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D",
         "m",
     )
     obstacle: str | None = _f(None, "'force': name of the obstacle")
+    solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction': name of the solid")
 
 
 class Case(Section):
     title: str = _f("sphfem case", "free text")
     dim: Literal[2, 3] = _f(..., "2 or 3")
     particles: Particles
-    tank: Tank
-    fluid: list[FluidBlock] = Field(..., min_length=1, description="boxes of fluid ([[fluid]] tables)")
+    tank: Tank | None = Field(None, description="the tank (needed with fluid)")
+    fluid: list[FluidBlock] = Field(default_factory=list, description="boxes of fluid ([[fluid]] tables)")
     obstacle: list[Obstacle] = Field(default_factory=list, description="rigid boxes ([[obstacle]] tables)")
     physics: Physics = Field(default_factory=Physics)
     time: Time
     output: Output = Field(default_factory=Output)
+    solid: list[Solid] = Field(default_factory=list, description="deformable FEM bodies ([[solid]] tables)")
     probe: list[Probe] = Field(default_factory=list, description="probes ([[probe]] tables)")
 
     @model_validator(mode="after")
     def _lengths(self) -> "Case":
         d = self.dim
-        checks = [("tank.size", self.tank.size, d)]
+        if not self.fluid and not self.solid:
+            raise ValueError("the case has neither [[fluid]] nor [[solid]]: nothing to simulate")
+        if self.fluid and self.tank is None:
+            raise ValueError("tank: missing section (needed with [[fluid]])")
+        checks = [("tank.size", self.tank.size, d)] if self.tank is not None else []
+        for k, sol in enumerate(self.solid):
+            m = sol.mesh
+            if m.kind in ("rectangle", "box"):
+                need = 2 if m.kind == "rectangle" else 3
+                if need != d:
+                    raise ValueError(f"solid[{k}].mesh.kind = {m.kind!r}: a {need}-D mesh in a {d}-D case")
+                checks += [(f"solid[{k}].mesh.{w}", getattr(m, w), d) for w in ("min", "max", "divisions")]
+            elif m.kind == "polygon":
+                if d != 2 or not m.vertices or len(m.vertices) < 3 or m.size is None:
+                    raise ValueError(f"solid[{k}].mesh: 'polygon' needs dim = 2, 3 or more vertices and size")
+                checks += [(f"solid[{k}].mesh.vertices[{j}]", v, 2) for j, v in enumerate(m.vertices)]
+            elif m.path is None:
+                raise ValueError(f"solid[{k}].mesh.path: missing key (needed with kind = 'file')")
+            if (sol.element in ("t3", "t6")) != (d == 2):
+                raise ValueError(f"solid[{k}].element = {sol.element!r}: not a {d}-D element (2-D: t3, t6; 3-D: t4, t10)")
+            for j, fx in enumerate(sol.fix):
+                checks += [(f"solid[{k}].fix[{j}].{w}", getattr(fx, w), d) for w in ("min", "max")]
+            for j, ld in enumerate(sol.load):
+                need = {"gravity": [], "nodal": ["position", "force"], "pressure": ["min", "max", "pressure"]}[ld.kind]
+                for w in need:
+                    if getattr(ld, w) is None:
+                        raise ValueError(f"solid[{k}].load[{j}].{w}: missing key (needed with kind = {ld.kind!r})")
+                checks += [(f"solid[{k}].load[{j}].{w}", getattr(ld, w), d) for w in ("position", "force", "min", "max")
+                           if getattr(ld, w) is not None]
+        checks += [(f"solid[{k}].load[{j}].acceleration", ld.acceleration, d) for k, sol in enumerate(self.solid)
+                   for j, ld in enumerate(sol.load) if ld.acceleration is not None]
         checks += [(f"fluid[{k}].{w}", getattr(b, w), d) for k, b in enumerate(self.fluid) for w in ("min", "max")]
         checks += [(f"obstacle[{k}].{w}", getattr(o, w), d) for k, o in enumerate(self.obstacle) for w in ("min", "max")]
         if self.physics.gravity is not None:
             checks.append(("physics.gravity", self.physics.gravity, d))
         for k, pr in enumerate(self.probe):
-            if pr.kind == "pressure":
+            if pr.kind in ("pressure", "displacement"):
                 checks.append((f"probe[{k}].position", pr.position, d))
             elif pr.kind == "height":
                 checks.append((f"probe[{k}].position", pr.position, d - 1))

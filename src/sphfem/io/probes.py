@@ -16,6 +16,12 @@ kinetic_energy
     sum 1/2 m |v|^2 over fluid particles (J, or J/m in 2-D).
 mass
     total fluid mass (kg, or kg/m in 2-D).
+displacement
+    displacement of a solid at a point of its reference configuration (m), columns NAME_x, NAME_y(, NAME_z).
+von_mises_max
+    largest element-averaged von Mises stress in a solid (Pa).
+reaction
+    sum of the support forces at a solid's held nodes (N), columns NAME_x, NAME_y(, NAME_z).
 """
 
 from __future__ import annotations
@@ -29,8 +35,42 @@ from ..state import Particles
 AXES = "xyz"
 
 
+FLUID_KINDS = ("pressure", "height", "front", "force", "kinetic_energy", "mass")
+VECTOR_KINDS = ("force", "displacement", "reaction")
+
+
+def probe_columns(case: Case) -> list[str]:
+    columns = ["t"]
+    for pr in case.probe:
+        if pr.kind in VECTOR_KINDS:
+            columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)]
+        else:
+            columns.append(pr.name)
+    return columns
+
+
+def sample_probes(t: float, case: Case, fluid, solids) -> list[float]:
+    """One row of probes.csv: t, then every probe's value(s) in case order."""
+    fluid_values = iter(fluid.sample() if fluid is not None else [])
+    by_name = {b.name: b for b in solids}
+    row = [t]
+    for pr in case.probe:
+        if pr.kind in FLUID_KINDS:
+            v = next(fluid_values)
+            row += v if isinstance(v, list) else [v]
+            continue
+        body = by_name[pr.solid]
+        if pr.kind == "displacement":
+            row += [float(x) for x in body.displacement_at(pr.position)]
+        elif pr.kind == "von_mises_max":
+            row.append(float(body.von_mises(body.element_stress()[0]).max()))
+        else:
+            row += [float(x) for x in body.reaction()]
+    return row
+
+
 class ProbeSet:
-    """Evaluates a case's probes on a cell-sorted state."""
+    """Evaluates a case's fluid probes on a cell-sorted state."""
 
     def __init__(self, case: Case, h: float, kernel: int):
         self.case = case
@@ -38,12 +78,6 @@ class ProbeSet:
         self.dx = case.particles.dx
         self.h = h
         self.kernel = kernel
-        self.columns: list[str] = ["t"]
-        for pr in case.probe:
-            if pr.kind == "force":
-                self.columns += [f"{pr.name}_{AXES[a]}" for a in range(self.dim)]
-            else:
-                self.columns.append(pr.name)
         self.obstacle_index = {o.name: k for k, o in enumerate(case.obstacle)}
         # vertical sample lines of the height gauges
         height = case.tank.size[-1]
@@ -68,9 +102,9 @@ class ProbeSet:
                         self.kernel, self.h, self.dim, ws, fs)
         return ws, fs
 
-    def sample(self, t: float, s: Particles, cells) -> list[float]:
-        """One row: t, then every probe's value(s). ``cells`` must hold the offsets of ``s``'s order."""
-        row = [t]
+    def sample(self, s: Particles, cells) -> list:
+        """Values of the fluid probes, in case order (force probes as a list). ``cells`` holds ``s``'s offsets."""
+        row: list = []
         vert = self.dim - 1
         fl = s.fluid == 1
         pw, pf = self._sums(self._points, s, s.p, cells)
@@ -90,7 +124,7 @@ class ProbeSet:
             elif pr.kind == "force":
                 sel = (~fl) & (s.body == self.obstacle_index[pr.obstacle])
                 f = (s.mass[sel, None] * s.acc[sel, :]).sum(axis=0)
-                row += [float(v) for v in f[: self.dim]]
+                row.append([float(v) for v in f[: self.dim]])
             elif pr.kind == "kinetic_energy":
                 row.append(float(0.5 * np.sum(s.mass[fl] * np.sum(s.vel[fl] ** 2, axis=1))))
             elif pr.kind == "mass":

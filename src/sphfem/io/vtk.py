@@ -1,6 +1,6 @@
 """ParaView output: one ``.vtu`` per snapshot and part, and a ``.pvd`` time index (``vtk/sphfem.pvd``).
 
-Parts: ``fluid`` and ``boundary`` (walls and obstacles). Files are written atomically; the ``.pvd`` is rewritten
+Parts: ``fluid`` and ``boundary`` (walls and obstacles), then one ``solid_NAME`` per FEM body. Files are written atomically; the ``.pvd`` is rewritten
 after each complete snapshot, so it only ever lists whole files.
 """
 
@@ -15,11 +15,23 @@ import numpy as np
 from .atomic import atomic_path, write_text
 
 
-def write_points_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray]) -> None:
-    """Points as VTK vertices with their data (vectors as (N, 3))."""
-    n = points.shape[0]
-    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))] if n else []
-    mesh = meshio.Mesh(points, cells, point_data=point_data)
+def write_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray], cells=None,
+              cell_data: dict[str, np.ndarray] | None = None) -> None:
+    """A mesh (``cells`` = (meshio cell type, connectivity)) or, without cells, points as vertices."""
+    pts = np.zeros((points.shape[0], 3))
+    pts[:, : points.shape[1]] = points
+    pdata = {}
+    for k, v in point_data.items():
+        if v.ndim == 2 and v.shape[1] == 2:  # pad 2-D vectors so ParaView shows them as vectors
+            v = np.column_stack([v, np.zeros(len(v))])
+        pdata[k] = v
+    if cells is None:
+        block = [("vertex", np.arange(len(pts), dtype=np.int64).reshape(-1, 1))] if len(pts) else []
+        cdata = None
+    else:
+        block = [cells]
+        cdata = {k: [v] for k, v in (cell_data or {}).items()} or None
+    mesh = meshio.Mesh(pts, block, point_data=pdata, cell_data=cdata)
     with atomic_path(path) as tmp:
         meshio.write(tmp, mesh, file_format="vtu", binary=True, compression="zlib")
 

@@ -25,6 +25,12 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 KEEP = 0
 OUT_OF_DOMAIN = 1
 BAD_DENSITY = 2
+NON_FINITE = 3
+
+
+@nb.njit(cache=True, inline="always")
+def _finite(x: float) -> bool:
+    return x > -1e300 and x < 1e300
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -32,8 +38,9 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo,
     """First half kick, drift, density half kick and equation of state.
 
     ``rho`` becomes rho^{n+1/2}; ``p`` is the pressure of the predicted rho^{n+1/2} + dt/2 drho^n.
-    ``flag`` marks fluid particles to remove: OUT_OF_DOMAIN outside [lo, hi] (or NaN), BAD_DENSITY with the
-    predicted density outside [rho_lo, rho_hi] (DualSPHysics' "RhopOut" safeguard against exploding spray).
+    ``flag`` marks fluid particles to remove: OUT_OF_DOMAIN outside [lo, hi], BAD_DENSITY with the predicted
+    density outside [rho_lo, rho_hi] (DualSPHysics' "RhopOut" safeguard against exploding spray); NON_FINITE
+    (NaN or infinite position or density) makes the caller stop the run.
     """
     half = 0.5 * dt
     for i in nb.prange(pos.shape[0]):
@@ -45,9 +52,12 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo,
                 vel[i, d] += half * acc[i, d]
                 pos[i, d] += dt * vel[i, d]
                 x = pos[i, d]
-                if not (x >= lo[d] and x <= hi[d]):  # also catches NaN
+                if not (x >= lo[d] and x <= hi[d]):
                     f = OUT_OF_DOMAIN
-            if f == KEEP and not (r >= rho_lo and r <= rho_hi):
+            # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True
+            if not (_finite(pos[i, 0]) and _finite(pos[i, 1]) and _finite(pos[i, 2]) and _finite(r)):
+                f = NON_FINITE
+            elif f == KEEP and not (r >= rho_lo and r <= rho_hi):
                 f = BAD_DENSITY
             flag[i] = f
         else:

@@ -1,0 +1,228 @@
+"""The SPH fluid as one system of the simulation: particles, neighbour cells, probes, one leapfrog step.
+
+:class:`FluidSystem` owns the particle state and knows nothing of the time loop: ``step(dt)`` advances it and
+proposes the next time step (``dt_next``); :class:`sphfem.simulation.Simulation` picks the common step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from ..case.schema import Case
+from ..geometry.lattice import box_shell, fluid_box, remove_inside, surface_height, tank_walls
+from ..io.probes import ProbeSet
+from ..state import BOUNDARY, FLUID, Particles
+from .eos import EOS, density_at_pressure, pressures
+from .integrator import KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
+from .kernels import KERNELS
+from .neighbours import CellList, Grid
+from .terms import VISCOSITY, PairParams, compute_rates
+
+
+class Unstable(RuntimeError):
+    """The run went unstable; the message is the diagnosis."""
+
+
+@dataclass(slots=True)
+class Derived:
+    """Numbers resolved from the case (SI units)."""
+
+    dim: int
+    dx: float
+    h: float
+    c0: float
+    gravity: np.ndarray  # (3,)
+    h_max: float
+    domain_lo: np.ndarray  # (3,)
+    domain_hi: np.ndarray  # (3,)
+
+
+def build_particles(case: Case) -> tuple[Particles, Derived]:
+    """Lattices for fluid, tank walls and obstacles, with the hydrostatic initial density."""
+    dim = case.dim
+    dx = case.particles.dx
+    layers = case.particles.boundary_layers
+    ph = case.physics
+    size = case.tank.size
+    obstacles = [(o.min, o.max) for o in case.obstacle]
+    tol = 1e-9 * dx
+
+    fluid_parts, fluid_body = [], []
+    for k, b in enumerate(case.fluid):
+        pts = remove_inside(fluid_box(b.min, b.max, dx), obstacles, tol)
+        fluid_parts.append(pts)
+        fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
+    xf = np.concatenate(fluid_parts)
+    walls = tank_walls(size, dx, layers, case.stagger)
+    bound_parts = [walls]
+    bound_body = [np.full(walls.shape[0], -1, dtype=np.int32)]
+    for k, (lo, hi) in enumerate(obstacles):
+        pts = box_shell(lo, hi, dx, layers)
+        bound_parts.append(pts)
+        bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
+    xb = np.concatenate(bound_parts)
+
+    g = np.zeros(3)
+    g[:dim] = case.gravity
+    gmag = float(np.linalg.norm(g))
+    h_max = max(b.max[-1] for b in case.fluid)
+    c0 = ph.c0 if ph.c0 is not None else ph.c0_factor * math.sqrt(max(gmag, 1e-12) * h_max)
+
+    blocks = [(b.min, b.max) for b in case.fluid]
+    eid = EOS[ph.eos]
+
+    def hydrostatic(points: np.ndarray, margin: float) -> np.ndarray:
+        top = surface_height(points, blocks, margin)
+        depth = np.where(np.isfinite(top), top - points[:, -1], 0.0)
+        return density_at_pressure(eid, ph.rho0 * gmag * np.maximum(depth, 0.0), ph.rho0, c0, ph.gamma)
+
+    rho_f = hydrostatic(xf, 0.0)
+    rho_b = np.maximum(hydrostatic(xb, (layers + 0.5) * dx), ph.rho0)
+
+    n = xf.shape[0] + xb.shape[0]
+    pos = np.zeros((n, 3))
+    pos[:, :dim] = np.concatenate([xf, xb])
+    rho = np.concatenate([rho_f, rho_b])
+    fluid = np.concatenate([np.full(xf.shape[0], FLUID, np.uint8), np.full(xb.shape[0], BOUNDARY, np.uint8)])
+    state = Particles(
+        pos=pos,
+        vel=np.zeros((n, 3)),
+        acc=np.zeros((n, 3)),
+        rho=rho,
+        drho=np.zeros(n),
+        p=np.zeros(n),
+        mass=np.full(n, ph.rho0 * dx**dim),
+        fluid=fluid,
+        body=np.concatenate(fluid_body + bound_body),
+        pid=np.arange(n, dtype=np.int64),
+    )
+    pressures(eid, state.rho, ph.rho0, c0, ph.gamma, state.p)
+    h = case.h_over_dx * dx
+    pad = (layers + 1) * dx + 2.0 * h
+    lo = np.zeros(3)
+    hi = np.zeros(3)
+    lo[:dim] = -pad
+    hi[:dim] = np.asarray(size) + pad
+    hi[dim - 1] = 1.5 * size[-1] + pad  # open top: room for splashes
+    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi)
+
+
+class FluidSystem:
+    """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
+
+    def __init__(self, case: Case):
+        self.case = case
+        self.state, self.derived = build_particles(case)
+        d = self.derived
+        ph = case.physics
+        self.params = PairParams(
+            dim=d.dim, kernel=KERNELS[ph.kernel], h=d.h, c0=d.c0, rho0=ph.rho0,
+            viscosity=VISCOSITY[ph.viscosity], alpha=ph.alpha,
+            mu=ph.nu * ph.rho0 if ph.viscosity == "laminar" else 0.0,
+            delta=ph.delta if ph.density_diffusion else 0.0,
+            gx=float(d.gravity[0]), gy=float(d.gravity[1]), gz=float(d.gravity[2]),
+        )
+        self._eos = EOS[ph.eos]
+        self._nu = ph.nu if ph.viscosity == "laminar" else 0.0
+        self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim)
+        self.cells = CellList(self.grid)
+        self.n_chunks = max(1, 4 * nb.get_num_threads())
+        self._vmax2 = np.zeros(self.n_chunks)
+        self._amax2 = np.zeros(self.n_chunks)
+        self.removed = 0
+        self.removed_outside = 0
+        self.removed_mass = 0.0
+        self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
+        self.probes = ProbeSet(case, d.h, KERNELS[ph.kernel])
+        self._sort()
+        self._rates()
+        vmax, amax = self._maxima_after_kick(0.0)
+        self.dt_next = stable_dt(d.h, d.c0, vmax, amax, case.time.cfl, self._nu)
+
+    # -- the building blocks of a step -------------------------------------------------------------
+    def _sort(self) -> None:
+        order = self.cells.sort(self.state.pos)
+        self.state = self.state.take(order)
+
+    def _rates(self) -> None:
+        s, g = self.state, self.grid
+        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, self.cells.offsets, g.lo, 1.0 / g.cell, g.dims,
+                      self.params, s.acc, s.drho)
+
+    def _maxima_after_kick(self, dt: float) -> tuple[float, float]:
+        s = self.state
+        kick(s.vel, s.acc, s.rho, s.drho, s.fluid, dt, self.case.physics.rho0, self.n_chunks, self._vmax2, self._amax2)
+        return math.sqrt(float(np.max(self._vmax2))), math.sqrt(float(np.max(self._amax2)))
+
+    def _remove_flagged(self, flag: np.ndarray, t: float) -> None:
+        s = self.state
+        if np.any(flag == NON_FINITE):
+            raise Unstable(f"non-finite position or density of {int(np.sum(flag == NON_FINITE))} fluid particles at t = {t:.6g} s")
+        gone = flag != KEEP
+        self.removed += int(gone.sum())
+        self.removed_outside += int(np.sum(flag == OUT_OF_DOMAIN))
+        self.removed_mass += float(s.mass[gone].sum())
+        self.state = s.take(np.nonzero(~gone)[0])
+        if self.removed > self.case.time.max_removed * self.n_fluid0:
+            raise Unstable(
+                f"{self.removed} fluid particles ({100 * self.removed / self.n_fluid0:.1f} %) removed by t = {t:.6g} s, "
+                f"{self.removed_outside} outside the domain and {self.removed - self.removed_outside} with density "
+                f"outside physics.density_limits (limit time.max_removed = {self.case.time.max_removed}); "
+                "the flow is unstable or the tank too small"
+            )
+
+    def step(self, dt: float, t_new: float) -> None:
+        """Advance one leapfrog step of size dt (ending at ``t_new``); sets ``dt_next``."""
+        s = self.state
+        d = self.derived
+        ph = self.case.physics
+        flag = np.empty(s.n, dtype=np.uint8)
+        kick_drift(s.pos, s.vel, s.acc, s.rho, s.drho, s.p, s.fluid, dt, self._eos, ph.rho0, d.c0, ph.gamma,
+                   d.domain_lo, d.domain_hi, ph.density_limits[0] * ph.rho0, ph.density_limits[1] * ph.rho0, flag)
+        if flag.any():
+            self._remove_flagged(flag, t_new)
+        self._sort()
+        self._rates()
+        vmax, amax = self._maxima_after_kick(dt)
+        if not (math.isfinite(vmax) and math.isfinite(amax)):
+            raise Unstable(f"non-finite fluid velocity or acceleration at t = {t_new:.6g} s")
+        self.dt_next = stable_dt(d.h, d.c0, vmax, amax, self.case.time.cfl, self._nu)
+        self.vmax, self.amax = vmax, amax
+
+    # -- output ------------------------------------------------------------------------------------
+    def sample(self) -> list:
+        return self.probes.sample(self.state, self.cells)
+
+    def parts(self) -> list[tuple[str, np.ndarray, dict, dict]]:
+        """(name, points, point_data, cell_data) for the VTK snapshot."""
+        s = self.state
+        out = []
+        for part, sel in (("fluid", s.fluid == FLUID), ("boundary", s.fluid == BOUNDARY)):
+            data = {"velocity": s.vel[sel], "density": s.rho[sel], "pressure": s.p[sel], "id": s.pid[sel],
+                    "body": s.body[sel]}
+            if part == "boundary":
+                data["fluid_force"] = s.mass[sel, None] * s.acc[sel]
+            out.append((part, s.pos[sel], data, {}))
+        return out
+
+    def summary(self) -> dict:
+        s = self.state
+        return {
+            "n_fluid": int(np.sum(s.fluid == FLUID)),
+            "n_boundary": int(np.sum(s.fluid == BOUNDARY)),
+            "h": self.derived.h,
+            "c0": self.derived.c0,
+            "removed_particles": self.removed,
+            "removed_outside_domain": self.removed_outside,
+            "removed_bad_density": self.removed - self.removed_outside,
+            "removed_mass": self.removed_mass,
+        }
+
+    def resolved(self) -> dict:
+        d = self.derived
+        return {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]]},
+                "particles": {"h_over_dx": self.case.h_over_dx, "stagger": self.case.stagger}}
