@@ -10,7 +10,7 @@ REFERENCE = ROOT / "validation" / "reference"
 
 def read_probes(path: Path) -> dict[str, np.ndarray]:
     data = np.genfromtxt(path, delimiter=",", names=True)
-    return {name: data[name] for name in data.dtype.names}
+    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
 
 
 @pytest.fixture

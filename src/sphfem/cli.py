@@ -63,14 +63,13 @@ def cmd_run(args) -> int:
 
 def cmd_check(args) -> int:
     case = _load(args.case, args.set)
-    from .fem.body import build_mesh
-    from .fem.dynamics import stable_dt as solid_dt
-    from .fem.materials import lame
+    from .fem.body import SolidBody
     from .sph.integrator import stable_dt
     from .sph.system import build_particles
 
-    print(f"case        {case.title}")
-    print(f"dimension   {case.dim}-D")
+    lines: list[str] = []
+    lines.append(f"case        {case.title}")
+    lines.append(f"dimension   {case.dim}-D")
     dts = []
     work = 0
     if case.fluid:
@@ -80,24 +79,24 @@ def cmd_check(args) -> int:
         g = float(math.sqrt(sum(v * v for v in case.gravity)))
         dts.append(stable_dt(d.h, d.c0, 0.0, g, case.time.cfl, ph.nu if ph.viscosity == "laminar" else 0.0))
         work += state.n
-        print(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
-        print(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
-        print(f"c0          {d.c0:.6g} m/s")
+        lines.append(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
+        lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
+        lines.append(f"c0          {d.c0:.6g} m/s")
     base = Path(args.case).parent if args.case else None
     for k, spec in enumerate(case.solid):
-        mesh = build_mesh(spec, base, f"solid[{k}]")
-        lam, mu = lame(spec.E, spec.nu, case.dim == 2 and spec.plane == "stress")
-        dt_s = spec.cfl * solid_dt(mesh, lam, mu, spec.density)
-        if spec.analysis == "dynamic":
-            dts.append(dt_s)
-        work += len(mesh.points)
-        print(f"solid       {spec.name}: {len(mesh.points)} nodes, {len(mesh.cells)} {spec.element} elements, "
-              f"{spec.analysis}, element dt {dt_s:.4g} s")
+        body = SolidBody(case, k, base)
+        if not body.static:
+            dts.append(body.dt_next)
+        work += len(body.mesh.points)
+        step = "static" if body.static else f"dynamic, stable dt {body.dt_next:.4g} s"
+        lines.append(f"solid       {spec.name}: {len(body.mesh.points)} nodes, {len(body.mesh.cells)} {spec.element} "
+                     f"elements, {step}")
     if dts:
         dt = min(dts)
         steps = case.time.end / dt
-        print(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
-        print(f"estimate    ~{steps * work / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
+        lines.append(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
+        lines.append(f"estimate    ~{steps * work / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
+    print("\n".join(lines))
     return 0
 
 

@@ -31,11 +31,15 @@ def check_run_folder(out):
     pvd = ET.parse(out / "vtk" / "sphfem.pvd").getroot()
     files = [d.get("file") for d in pvd.iter("DataSet")]
     assert files and all((out / "vtk" / f).exists() for f in files)
-    mesh = meshio.read(out / "vtk" / files[-2])
-    assert {"velocity", "density", "pressure"} <= set(mesh.point_data)
+    expect = {"fluid": {"velocity", "density", "pressure"}, "boundary": {"pressure", "fluid_force"},
+              "solid": {"displacement", "velocity"}}
+    for f in files[-3:]:
+        mesh = meshio.read(out / "vtk" / f)
+        assert expect[f.split("_")[0]] <= set(mesh.point_data)
     # the resolved case is a valid case with every default filled in
     resolved = load_case(out / "case.resolved.toml")
-    assert resolved.physics.c0 is not None and resolved.particles.h_over_dx is not None
+    if resolved.fluid:
+        assert resolved.physics.c0 is not None and resolved.particles.h_over_dx is not None
     return summary, probes
 
 
@@ -59,9 +63,9 @@ def test_shipped_case_runs_a_few_steps(tmp_path, name):
     if case.dim == 3:
         coarse.append("particles.dx=0.05")
     case = load_case(CASES / name, coarse)
-    sim = Simulation(case, tmp_path / "run")
+    sim = Simulation(case, tmp_path / "run", CASES)
     summary = sim.run()
-    assert summary["status"] == "completed" and summary["steps"] == 3
+    assert summary["status"] == "completed" and summary["steps"] == (3 if sim.dynamic else 0)
     check_run_folder(tmp_path / "run")
 
 

@@ -115,13 +115,15 @@ class Fix(Section):
 
 
 class Load(Section):
-    kind: Literal["gravity", "nodal", "pressure"] = _f(..., "body force, a force at the node nearest a point, or a pressure on boundary faces")
+    kind: Literal["gravity", "nodal", "pressure", "traction"] = _f(
+        ..., "body force; a force at the node nearest a point; a pressure or a traction on the boundary faces in a region")
     acceleration: list[float] | None = _f(None, "gravity: acceleration; default physics.gravity", "m/s^2")
     position: list[float] | None = _f(None, "nodal: where the force acts (nearest node)", "m")
     force: list[float] | None = _f(None, "nodal: the force (in 2-D on the whole thickness)", "N")
-    min: list[float] | None = _f(None, "pressure: lower corner of the region holding the loaded faces", "m")
-    max: list[float] | None = _f(None, "pressure: upper corner of the region", "m")
+    min: list[float] | None = _f(None, "pressure, traction: lower corner of the region holding the loaded faces", "m")
+    max: list[float] | None = _f(None, "pressure, traction: upper corner of the region", "m")
     pressure: float | None = _f(None, "pressure: value, positive pushes into the body", "Pa")
+    traction: list[float] | None = _f(None, "traction: force per area on the faces (reference configuration)", "Pa")
 
 
 class Solid(Section):
@@ -161,7 +163,7 @@ class Probe(Section):
 class Case(Section):
     title: str = _f("sphfem case", "free text")
     dim: Literal[2, 3] = _f(..., "2 or 3")
-    particles: Particles
+    particles: Particles | None = Field(None, description="particle spacing and boundary layers (needed with fluid)")
     tank: Tank | None = Field(None, description="the tank (needed with fluid)")
     fluid: list[FluidBlock] = Field(default_factory=list, description="boxes of fluid ([[fluid]] tables)")
     obstacle: list[Obstacle] = Field(default_factory=list, description="rigid boxes ([[obstacle]] tables)")
@@ -176,8 +178,9 @@ class Case(Section):
         d = self.dim
         if not self.fluid and not self.solid:
             raise ValueError("the case has neither [[fluid]] nor [[solid]]: nothing to simulate")
-        if self.fluid and self.tank is None:
-            raise ValueError("tank: missing section (needed with [[fluid]])")
+        for section in ("particles", "tank"):
+            if self.fluid and getattr(self, section) is None:
+                raise ValueError(f"{section}: missing section (needed with [[fluid]])")
         checks = [("tank.size", self.tank.size, d)] if self.tank is not None else []
         for k, sol in enumerate(self.solid):
             m = sol.mesh
@@ -197,11 +200,12 @@ class Case(Section):
             for j, fx in enumerate(sol.fix):
                 checks += [(f"solid[{k}].fix[{j}].{w}", getattr(fx, w), d) for w in ("min", "max")]
             for j, ld in enumerate(sol.load):
-                need = {"gravity": [], "nodal": ["position", "force"], "pressure": ["min", "max", "pressure"]}[ld.kind]
+                need = {"gravity": [], "nodal": ["position", "force"], "pressure": ["min", "max", "pressure"],
+                        "traction": ["min", "max", "traction"]}[ld.kind]
                 for w in need:
                     if getattr(ld, w) is None:
                         raise ValueError(f"solid[{k}].load[{j}].{w}: missing key (needed with kind = {ld.kind!r})")
-                checks += [(f"solid[{k}].load[{j}].{w}", getattr(ld, w), d) for w in ("position", "force", "min", "max")
+                checks += [(f"solid[{k}].load[{j}].{w}", getattr(ld, w), d) for w in ("position", "force", "min", "max", "traction")
                            if getattr(ld, w) is not None]
         checks += [(f"solid[{k}].load[{j}].acceleration", ld.acceleration, d) for k, sol in enumerate(self.solid)
                    for j, ld in enumerate(sol.load) if ld.acceleration is not None]
@@ -221,13 +225,15 @@ class Case(Section):
 
     @property
     def h_over_dx(self) -> float:
-        if self.particles.h_over_dx is not None:
+        if self.particles is not None and self.particles.h_over_dx is not None:
             return self.particles.h_over_dx
         return 2.0 if self.dim == 2 else 3.0**0.5
 
     @property
     def stagger(self) -> bool:
-        return self.particles.stagger if self.particles.stagger is not None else self.dim == 2
+        if self.particles is not None and self.particles.stagger is not None:
+            return self.particles.stagger
+        return self.dim == 2
 
     @property
     def gravity(self) -> list[float]:

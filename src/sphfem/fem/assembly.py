@@ -194,41 +194,44 @@ def body_force(mesh: Mesh, density: float, g, thickness: float = 1.0) -> np.ndar
     return out
 
 
-def facet_pressure(mesh: Mesh, facets: np.ndarray, p: float, thickness: float = 1.0) -> np.ndarray:
-    """Nodal forces of a pressure p (Pa, positive pushes into the body) on boundary facets (reference normals).
+def facet_traction(mesh: Mesh, facets: np.ndarray, traction=None, pressure: float = 0.0,
+                   thickness: float = 1.0) -> np.ndarray:
+    """Consistent nodal forces of a surface load on boundary facets, in the reference configuration.
 
+    ``traction`` (dim,) is a force per area (Pa); ``pressure`` p pushes into the body (traction -p n).
     Facets as :func:`mesh.boundary_facets` gives them, whose node order makes (t_y, -t_x) in 2-D and
     (x1 - x0) x (x2 - x0) in 3-D the outward normal of a positively oriented element.
     """
+    from .elements import ELEMENTS
+
     dim = mesh.dim
     out = np.zeros((len(mesh.points), dim))
     quad = mesh.element.order == 2
+    tvec = np.zeros(dim) if traction is None else np.asarray(traction, dtype=float)
     if dim == 2:
-        # line: Gauss 3-point on [0, 1]; nodes (a, b[, mid])
+        # Gauss 3-point on [0, 1] along the edge (a, b[, mid])
         s = np.array([0.1127016653792583, 0.5, 0.8872983346207417])
         w = np.array([5 / 18, 8 / 18, 5 / 18])
+        if quad:
+            shapes = np.stack([(1 - s) * (1 - 2 * s), s * (2 * s - 1), 4 * s * (1 - s)], axis=1)
+        else:
+            shapes = np.stack([1 - s, s], axis=1)
         for f in facets:
-            a, b = mesh.points[f[0]], mesh.points[f[1]]
-            t = b - a
-            normal = np.array([t[1], -t[0]])  # outward, length = edge length
-            for sk, wk in zip(s, w):
-                if quad:
-                    nvals = np.array([(1 - sk) * (1 - 2 * sk), sk * (2 * sk - 1), 4 * sk * (1 - sk)])
-                else:
-                    nvals = np.array([1 - sk, sk])
-                for k, node in enumerate(f[: len(nvals)]):
-                    out[node] -= p * thickness * wk * nvals[k] * normal
+            t = mesh.points[f[1]] - mesh.points[f[0]]
+            length = np.linalg.norm(t)
+            normal = np.array([t[1], -t[0]]) / length
+            load = (tvec - pressure * normal) * length * thickness
+            for sk in range(3):
+                out[f[: shapes.shape[1]]] += w[sk] * shapes[sk][:, None] * load[None, :]
         return out
-    # triangle faces: degree-2 rule (3 points)
-    pts = np.array([[1 / 6, 1 / 6], [2 / 3, 1 / 6], [1 / 6, 2 / 3]])
-    from .elements import ELEMENTS
-
     tri = ELEMENTS["t6" if quad else "t3"]
+    pts = ELEMENTS["t6"].points  # degree-2 rule, weights 1/6 each on the reference triangle
+    shapes = np.stack([tri.shape(xi) for xi in pts])
     for f in facets:
         c = mesh.points[f[:3]]
-        normal = 0.5 * np.cross(c[1] - c[0], c[2] - c[0])  # outward, length = area
-        for xi in pts:
-            nvals = tri.shape(xi)
-            for k, node in enumerate(f[: len(nvals)]):
-                out[node] -= p / 3.0 * nvals[k] * normal
+        an = 0.5 * np.cross(c[1] - c[0], c[2] - c[0])
+        area = np.linalg.norm(an)
+        load = (tvec - pressure * an / area) * area
+        for k in range(3):
+            out[f[: shapes.shape[1]]] += shapes[k][:, None] * load[None, :] / 3.0
     return out

@@ -13,8 +13,9 @@ import numpy as np
 from ..case.load import CaseError
 from ..case.schema import Case, Solid
 from . import mesh as meshes
-from .assembly import InternalForce, body_force, deformation_gradients, facet_pressure, geometry, lumped_mass, stiffness, strain_energy
-from .dynamics import solve_static, stable_dt
+from .assembly import (InternalForce, body_force, deformation_gradients, facet_traction, geometry, lumped_mass,
+                       stiffness, strain_energy)
+from .dynamics import max_frequency, solve_static, stable_dt
 from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame, stress
 
 
@@ -99,20 +100,25 @@ class SolidBody:
             elif ld.kind == "nodal":
                 node = int(np.argmin(np.linalg.norm(mesh.points - np.asarray(ld.position), axis=1)))
                 self.f_ext[node] += ld.force
-            else:
+            else:  # pressure or traction on the boundary faces inside the region
                 facets = meshes.boundary_facets(mesh)
                 inside = self._nodes_in(ld.min, ld.max)
                 chosen = facets[np.all(inside[facets], axis=1)]
                 if len(chosen) == 0:
                     raise CaseError(f"{key}.load[{j}]: region min {ld.min}, max {ld.max} holds no boundary face")
-                self.f_ext += facet_pressure(mesh, chosen, ld.pressure, t)
+                self.f_ext += facet_traction(mesh, chosen, ld.traction, ld.pressure or 0.0, t)
         self.alpha, self.beta = spec.damping
-        self.dt_next = spec.cfl * stable_dt(mesh, self.lam, self.mu, spec.density)
-        if self.beta > 0:  # stiffness damping lowers the stable step: dt <= 2/omega (sqrt(1+xi^2) - xi)
-            omega = 2.0 / (self.dt_next / spec.cfl)
-            xi = 0.5 * self.beta * omega
-            self.dt_next *= np.sqrt(1 + xi * xi) - xi
         self.static = spec.analysis == "static"
+        self.dt_element = stable_dt(mesh, self.lam, self.mu, spec.density)
+        if not self.static:
+            # the element estimate can exceed the exact limit 2/omega_max (quadratic elements, nu -> 0.5):
+            # bound it by omega_max from power iteration (which converges from below: 5 % margin)
+            omega = 1.05 * max_frequency(self.force, self.mass, ~self.fixed)
+            dt = min(self.dt_element, 2.0 / omega)
+            if self.beta > 0:  # stiffness damping lowers the stable step: dt <= 2/omega (sqrt(1+xi^2) - xi)
+                xi = 0.5 * self.beta * omega
+                dt = min(dt, 2.0 / omega * (np.sqrt(1 + xi * xi) - xi))
+            self.dt_next = spec.cfl * dt
         self.u[self.fixed] = self.u_fixed[self.fixed]
         if self.static:
             if self.mat != 0:

@@ -6,9 +6,10 @@ Central difference in kick-drift-kick form, the same family as the fluid's leapf
     a^{n+1} = M^-1 (f_ext - f_int(u^{n+1}) - alpha M v^{n+1/2} - beta K v^{n+1/2}),   v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}
 
 with lumped mass M and Rayleigh damping (alpha, beta); K v is the small-strain internal force of v.
-Stable step: dt_crit = 2 / omega_max; the element estimate used is dt = l_min / c_d with c_d the dilatational
-wave speed sqrt((lam + 2 mu)/rho) and l_min the smallest element height (halved for quadratic elements), which
-the tests check against omega_max from power iteration.
+Stable step: dt_crit = 2 / omega_max. The element estimate is dt = l_min / c_d with c_d the dilatational wave
+speed sqrt((lam + 2 mu)/rho) and l_min the smallest element height (halved for quadratic elements); a body
+takes cfl * min(that, 2 / omega_max), omega_max from power iteration on M^-1 K, because for quadratic
+elements and nu -> 0.5 the element estimate alone can exceed the limit (Turek-Hron beam, nu = 0.4: by 2 %).
 """
 
 from __future__ import annotations

@@ -135,10 +135,17 @@ def read(path: str | Path, element: str | None = None) -> Mesh:
 
     from .elements import BY_MESHIO
 
+    import contextlib
+    import io
+
+    chatter = io.StringIO()
     try:
-        m = meshio.read(path)
-    except Exception as exc:  # meshio raises many types for unreadable files
-        raise MeshError(f"{path}: cannot read the mesh ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'unreadable'})") from None
+        with contextlib.redirect_stderr(chatter), contextlib.redirect_stdout(chatter):
+            m = meshio.read(path)
+    except (Exception, SystemExit) as exc:  # meshio raises many types, or exits, for unreadable files
+        why = str(exc).strip().splitlines()[0] if str(exc).strip() and not isinstance(exc, SystemExit) else ""
+        why = why or " ".join(chatter.getvalue().split())[:200] or type(exc).__name__
+        raise MeshError(f"{path}: cannot read the mesh ({why})") from None
     blocks = [c for c in m.cells if c.type in BY_MESHIO]
     if not blocks:
         raise MeshError(f"{path}: no triangle or tetrahedron cells (found {[c.type for c in m.cells]})")
@@ -150,7 +157,9 @@ def read(path: str | Path, element: str | None = None) -> Mesh:
     if dim == 2 and m.points.shape[1] == 3 and np.ptp(m.points[:, 2]) > 0:
         raise MeshError(f"{path}: a triangle mesh must lie in a plane z = const")
     mesh = Mesh(np.ascontiguousarray(pts), cells, el)
-    _orient(mesh)
+    vol = signed_measures(mesh)
+    if np.all(vol < 0):  # a file written clockwise throughout: flip it; mixed signs mean a folded mesh
+        _orient(mesh)
     return to_element(mesh, element or el.name)
 
 
