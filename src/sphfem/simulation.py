@@ -27,14 +27,12 @@ import numpy as np
 from . import __version__
 from .case.load import resolved_toml
 from .case.schema import Case
+from .errors import Unstable
 from .fem.body import SolidBody
-from .fem.body import Unstable as SolidUnstable
 from .io.atomic import write_json, write_text
 from .io.probes import probe_columns, probes_csv, sample_probes
 from .io.vtk import PvdSeries, write_vtu
-from .sph.system import FluidSystem, Unstable, build_particles  # noqa: F401  (build_particles: public helper)
-
-UNSTABLE = (Unstable, SolidUnstable)
+from .sph.system import FluidSystem
 
 
 def _git_hash() -> str:
@@ -216,7 +214,7 @@ class Simulation:
                     bar.refresh()
         except KeyboardInterrupt:
             status = f"interrupted at t = {self.t:.6g} s"
-        except UNSTABLE as exc:
+        except Unstable as exc:
             status = f"unstable: {exc}"
         finally:
             if bar is not None:

@@ -114,6 +114,9 @@ def _boxes_overlap(a0, a1, b0, b1, tol) -> bool:
 
 def check_geometry(case: Case) -> None:
     """Checks that need more than one key: boxes inside the tank, no fluid in an obstacle, probe references."""
+    if case.fluid and case.solid:
+        raise CaseError("[[solid]] with [[fluid]]: the SPH-FEM coupling is not implemented yet (issue 5); "
+                        "use rigid [[obstacle]] boxes in fluid cases")
     solid_names = [b.name for b in case.solid]
     for n in solid_names:
         if solid_names.count(n) > 1:

@@ -235,3 +235,36 @@ def facet_traction(mesh: Mesh, facets: np.ndarray, traction=None, pressure: floa
         for k in range(3):
             out[f[: shapes.shape[1]]] += shapes[k][:, None] * load[None, :] / 3.0
     return out
+
+
+@nb.njit(cache=True)
+def central_difference(n_steps, dt, u, v, a, mass, f_ext, free, cells, dndx, wdet, mat, lam, mu, alpha, beta,
+                       fe, fint, kv, jmin):
+    """``n_steps`` explicit central-difference (kick-drift-kick) steps of one body, all in compiled code.
+
+    a = M^-1 (f_ext - f_int(u) - alpha M v - beta K v) on free dofs (``free`` 1, held 0). Returns the smallest
+    det F met (<= 0: an element inverted, and the loop stops there).
+    """
+    n, dim = u.shape
+    jm = 1e300
+    for _ in range(n_steps):
+        for i in range(n):
+            for d in range(dim):
+                v[i, d] += 0.5 * dt * a[i, d]
+                u[i, d] += dt * v[i, d] * free[i, d]
+        element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+        scatter(cells, fe, fint)
+        if beta > 0.0:
+            element_forces(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
+            scatter(cells, fe, kv)
+        jm = min(jm, jmin.min())
+        for i in range(n):
+            for d in range(dim):
+                f = f_ext[i, d] - fint[i, d] - alpha * mass[i] * v[i, d]
+                if beta > 0.0:
+                    f -= beta * kv[i, d]
+                a[i, d] = f / mass[i] * free[i, d]
+                v[i, d] += 0.5 * dt * a[i, d]
+        if jm <= 0.0:
+            break
+    return jm

@@ -12,15 +12,12 @@ import numpy as np
 
 from ..case.load import CaseError
 from ..case.schema import Case, Solid
+from ..errors import Unstable
 from . import mesh as meshes
-from .assembly import (InternalForce, body_force, deformation_gradients, facet_traction, geometry, lumped_mass,
+from .assembly import (InternalForce, body_force, central_difference, deformation_gradients, facet_traction, geometry, lumped_mass,
                        stiffness, strain_energy)
 from .dynamics import max_frequency, solve_static, stable_dt
 from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame, stress
-
-
-class Unstable(RuntimeError):
-    pass
 
 
 def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
@@ -93,6 +90,7 @@ class SolidBody:
                 self.fixed[sel, c] = True
                 self.u_fixed[sel, c] = val
         self.f_ext = np.zeros((n, dim))
+        self.f_coupling = np.zeros((n, dim))  # fluid forces on the nodes (set by the coupling)
         g = case.gravity
         for j, ld in enumerate(spec.load):
             if ld.kind == "gravity":
@@ -119,6 +117,7 @@ class SolidBody:
                 xi = 0.5 * self.beta * omega
                 dt = min(dt, 2.0 / omega * (np.sqrt(1 + xi * xi) - xi))
             self.dt_next = spec.cfl * dt
+        self._free = (~self.fixed).astype(np.float64)
         self.u[self.fixed] = self.u_fixed[self.fixed]
         if self.static:
             if self.mat != 0:
@@ -138,7 +137,7 @@ class SolidBody:
         if np.min(self.force.jmin) <= 0.0:
             e = int(np.argmin(self.force.jmin))
             raise Unstable(f"solid {self.name!r}: element {e} inverted (det F = {self.force.jmin[e]:.3g})")
-        f = self.f_ext - self.f_int
+        f = self.f_ext + self.f_coupling - self.f_int
         if self.alpha > 0:
             f -= self.alpha * self.mass[:, None] * self.v
         if self.beta > 0:
@@ -147,13 +146,18 @@ class SolidBody:
         self.a = f / self.mass[:, None]
         self.a[self.fixed] = 0.0
 
-    def step(self, dt: float, t_new: float) -> None:
+    def step(self, dt: float, t_new: float, substeps: int = 1) -> None:
+        """Advance by dt in ``substeps`` equal central-difference steps (each <= dt_next for stability)."""
         if self.static:
             return
-        self.v += 0.5 * dt * self.a
-        self.u += dt * self.v
-        self._accelerate()
-        self.v += 0.5 * dt * self.a
+        f = self.force
+        # held dofs follow their prescribed displacement: u stays at u_fixed (a = 0, v = 0 there)
+        jm = central_difference(substeps, dt / substeps, self.u, self.v, self.a, self.mass, self.f_ext + self.f_coupling,
+                                self._free, f.cells, self.geo.dndx, self.geo.wdet, self.mat, self.lam, self.mu,
+                                self.alpha, self.beta, f.fe, self.f_int, self._kv, f.jmin)
+        if jm <= 0.0:
+            e = int(np.argmin(f.jmin))
+            raise Unstable(f"solid {self.name!r}: element {e} inverted (det F = {f.jmin[e]:.3g}) by t = {t_new:.6g} s")
         if not np.all(np.isfinite(self.u)):
             raise Unstable(f"solid {self.name!r}: non-finite displacement at t = {t_new:.6g} s")
 

@@ -13,6 +13,7 @@ import numba as nb
 import numpy as np
 
 from ..case.schema import Case
+from ..errors import Unstable
 from ..geometry.lattice import box_shell, fluid_box, remove_inside, surface_height, tank_walls
 from ..io.probes import ProbeSet
 from ..state import BOUNDARY, FLUID, Particles
@@ -21,10 +22,6 @@ from .integrator import KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stabl
 from .kernels import KERNELS
 from .neighbours import CellList, Grid
 from .terms import VISCOSITY, PairParams, compute_rates
-
-
-class Unstable(RuntimeError):
-    """The run went unstable; the message is the diagnosis."""
 
 
 @dataclass(slots=True)

@@ -1,0 +1,5 @@
+"""Errors shared by the systems of a simulation."""
+
+
+class Unstable(RuntimeError):
+    """The run went unstable (NaN, inverted element, particles lost, time step collapsed); the message says how."""
