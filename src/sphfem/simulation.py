@@ -51,9 +51,12 @@ class Simulation:
         self.case = case
         self.out_dir = Path(out_dir) if out_dir is not None else None
         t0 = time.perf_counter()
-        self.fluid = FluidSystem(case) if case.fluid else None
         base = Path(case_dir) if case_dir is not None else None
         self.solids = [SolidBody(case, k, base) for k in range(len(case.solid))]
+        # in a fluid case every solid is an elastic obstacle, coupled through its boundary particles
+        self.fluid = FluidSystem(case, self.solids) if case.fluid else None
+        self.couplings = self.fluid.couplings if self.fluid is not None else []
+        self.subcycle = case.coupling.subcycle
         self._setup_s = time.perf_counter() - t0
         self.t = 0.0
         self.steps = 0
@@ -73,6 +76,9 @@ class Simulation:
         return self.fluid.cells
 
     def _common_dt(self) -> float:
+        """The fluid's step when FEM bodies sub-cycle, else the smallest stable step of all systems."""
+        if self.fluid is not None and self.subcycle:
+            return self.fluid.dt_next
         dts = [s.dt_next for s in self.solids]
         if self.fluid is not None:
             dts.append(self.fluid.dt_next)
@@ -86,10 +92,14 @@ class Simulation:
         """Advance every system by the common step ``self.dt`` and choose the next one."""
         dt = self.dt
         t_new = self.t + dt
+        for c in self.couplings:
+            c.forces_to_nodes(self.fluid.state)
+        for body in self.solids:
+            body.step(dt, t_new, max(1, math.ceil(dt / body.dt_next * (1 - 1e-12))))
+        for c in self.couplings:
+            c.move_particles(self.fluid.state, dt)
         if self.fluid is not None:
             self.fluid.step(dt, t_new)
-        for body in self.solids:
-            body.step(dt, t_new)
         self.t = t_new
         self.steps += 1
         self.dt = self._common_dt()

@@ -112,11 +112,16 @@ def _boxes_overlap(a0, a1, b0, b1, tol) -> bool:
     return all(x0 < y1 - tol and y0 < x1 - tol for x0, x1, y0, y1 in zip(a0, a1, b0, b1))
 
 
+def _solid_box(sol):
+    """Box of a rectangle / box solid mesh."""
+    m = sol.mesh
+    if m.kind in ("rectangle", "box"):
+        return m.min, m.max
+    return None, None  # polygons (not convex in general) and files: checked against the mesh at build
+
+
 def check_geometry(case: Case) -> None:
     """Checks that need more than one key: boxes inside the tank, no fluid in an obstacle, probe references."""
-    if case.fluid and case.solid:
-        raise CaseError("[[solid]] with [[fluid]]: the SPH-FEM coupling is not implemented yet (issue 5); "
-                        "use rigid [[obstacle]] boxes in fluid cases")
     solid_names = [b.name for b in case.solid]
     for n in solid_names:
         if solid_names.count(n) > 1:
@@ -150,6 +155,11 @@ def check_geometry(case: Case) -> None:
         for m, o in enumerate(case.obstacle):
             if _boxes_overlap(b.min, b.max, o.min, o.max, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps obstacle[{m}] ({o.name}); fluid may only touch it")
+    for k, b in enumerate(case.fluid):
+        for m, sol in enumerate(case.solid):
+            lo, hi = _solid_box(sol)
+            if lo is not None and _boxes_overlap(b.min, b.max, lo, hi, tol):
+                raise CaseError(f"fluid[{k}] ({b.name}) overlaps solid[{m}] ({sol.name}); fluid may only touch it")
     names = [o.name for o in case.obstacle]
     for n in names:
         if names.count(n) > 1:
@@ -158,8 +168,8 @@ def check_geometry(case: Case) -> None:
     for k, pr in enumerate(case.probe):
         if probe_names.count(pr.name) > 1 or pr.name == "t":
             raise CaseError(f"probe[{k}].name = {pr.name!r}: must be unique and not 't'")
-        if pr.kind == "force" and pr.obstacle not in names:
-            raise CaseError(f"probe[{k}].obstacle = {pr.obstacle!r}: no such obstacle (have {names})")
+        if pr.kind == "force" and pr.obstacle not in names and pr.solid not in solid_names:
+            raise CaseError(f"probe[{k}]: 'force' needs obstacle = one of {names} or solid = one of {solid_names}")
         if pr.position is not None and pr.kind in ("pressure", "height"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):

@@ -143,6 +143,14 @@ class Solid(Section):
     load: list[Load] = Field(default_factory=list, description="loads ([[solid.load]] tables)")
 
 
+class Coupling(Section):
+    subcycle: bool = _f(
+        True,
+        "FEM bodies take several explicit steps inside each fluid step (the fluid sees their time-averaged "
+        "velocity); false: every system takes the smallest stable step, as Ren & Shu (2020) do",
+    )
+
+
 ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass", "displacement", "von_mises_max",
                     "reaction"]
 
@@ -156,8 +164,8 @@ class Probe(Section):
         "'pressure', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D",
         "m",
     )
-    obstacle: str | None = _f(None, "'force': name of the obstacle")
-    solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction': name of the solid")
+    obstacle: str | None = _f(None, "'force': name of the rigid obstacle")
+    solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction', or 'force' on an elastic obstacle: name of the solid")
 
 
 class Case(Section):
@@ -170,7 +178,9 @@ class Case(Section):
     physics: Physics = Field(default_factory=Physics)
     time: Time
     output: Output = Field(default_factory=Output)
-    solid: list[Solid] = Field(default_factory=list, description="deformable FEM bodies ([[solid]] tables)")
+    solid: list[Solid] = Field(default_factory=list, description="deformable FEM bodies ([[solid]] tables); "
+                               "in a fluid case each is an elastic obstacle coupled to the fluid")
+    coupling: Coupling = Field(default_factory=Coupling, description="SPH-FEM coupling")
     probe: list[Probe] = Field(default_factory=list, description="probes ([[probe]] tables)")
 
     @model_validator(mode="after")

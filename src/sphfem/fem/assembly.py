@@ -42,36 +42,54 @@ def geometry(mesh: Mesh, thickness: float = 1.0) -> Geometry:
     return Geometry(np.ascontiguousarray(dndx), np.ascontiguousarray(wdet))
 
 
+@nb.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work):
+    """Internal force of element e into fe[e]; returns its smallest det F."""
+    _, nq, nn, dim = dndx.shape
+    for a in range(nn):
+        for i in range(dim):
+            fe[e, a, i] = 0.0
+    jm = 1e300
+    for q in range(nq):
+        for i in range(dim):
+            for j in range(dim):
+                s = 1.0 if i == j else 0.0
+                for a in range(nn):
+                    s += u[cells[e, a], i] * dndx[e, q, a, j]
+                F[i, j] = s
+        J = stress(mat, F, lam, mu, dim, P, work)
+        if J < jm:
+            jm = J
+        w = wdet[e, q]
+        for a in range(nn):
+            for i in range(dim):
+                s = 0.0
+                for j in range(dim):
+                    s += P[i, j] * dndx[e, q, a, j]
+                fe[e, a, i] += w * s
+    return jm
+
+
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin):
     """fe (ne, nodes, dim): internal force of each element; jmin (ne,): smallest det F (inversion check)."""
-    ne, nq, nn, dim = dndx.shape
-    for e in nb.prange(ne):
+    dim = dndx.shape[3]
+    for e in nb.prange(dndx.shape[0]):
         F = np.empty((dim, dim))
         P = np.empty((dim, dim))
         work = np.empty((dim, dim))
-        for a in range(nn):
-            for i in range(dim):
-                fe[e, a, i] = 0.0
-        jm = 1e300
-        for q in range(nq):
-            for i in range(dim):
-                for j in range(dim):
-                    s = 1.0 if i == j else 0.0
-                    for a in range(nn):
-                        s += u[cells[e, a], i] * dndx[e, q, a, j]
-                    F[i, j] = s
-            J = stress(mat, F, lam, mu, dim, P, work)
-            if J < jm:
-                jm = J
-            w = wdet[e, q]
-            for a in range(nn):
-                for i in range(dim):
-                    s = 0.0
-                    for j in range(dim):
-                        s += P[i, j] * dndx[e, q, a, j]
-                    fe[e, a, i] += w * s
-        jmin[e] = jm
+        jmin[e] = _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work)
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def element_forces_serial(cells, dndx, wdet, u, mat, lam, mu, fe, jmin):
+    """:func:`element_forces` in one thread: for the many small passes of FEM sub-cycling."""
+    dim = dndx.shape[3]
+    F = np.empty((dim, dim))
+    P = np.empty((dim, dim))
+    work = np.empty((dim, dim))
+    for e in range(dndx.shape[0]):
+        jmin[e] = _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work)
 
 
 @nb.njit(cache=True)
@@ -237,6 +255,9 @@ def facet_traction(mesh: Mesh, facets: np.ndarray, traction=None, pressure: floa
     return out
 
 
+PARALLEL_ELEMENTS = 20000
+
+
 @nb.njit(cache=True)
 def central_difference(n_steps, dt, u, v, a, mass, f_ext, free, cells, dndx, wdet, mat, lam, mu, alpha, beta,
                        fe, fint, kv, jmin):
@@ -247,15 +268,23 @@ def central_difference(n_steps, dt, u, v, a, mass, f_ext, free, cells, dndx, wde
     """
     n, dim = u.shape
     jm = 1e300
+    # a parallel region per sub-step costs more than a small mesh's whole pass: thread only big meshes
+    big = cells.shape[0] >= PARALLEL_ELEMENTS
     for _ in range(n_steps):
         for i in range(n):
             for d in range(dim):
                 v[i, d] += 0.5 * dt * a[i, d]
                 u[i, d] += dt * v[i, d] * free[i, d]
-        element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+        if big:
+            element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+        else:
+            element_forces_serial(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
         scatter(cells, fe, fint)
         if beta > 0.0:
-            element_forces(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
+            if big:
+                element_forces(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
+            else:
+                element_forces_serial(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
             scatter(cells, fe, kv)
         jm = min(jm, jmin.min())
         for i in range(n):

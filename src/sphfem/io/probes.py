@@ -11,7 +11,8 @@ front
     Largest x of fluid particles touching the floor, i.e. within the kernel support 2h of its first particle
     layer (at -dx/2), plus dx/2 (m).
 force
-    Sum of the fluid forces on the obstacle's boundary particles (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
+    Sum of the fluid forces on the boundary particles of a rigid obstacle or an elastic one (a solid)
+    (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
 kinetic_energy
     sum 1/2 m |v|^2 over fluid particles (J, or J/m in 2-D).
 mass
@@ -78,7 +79,9 @@ class ProbeSet:
         self.dx = case.particles.dx
         self.h = h
         self.kernel = kernel
-        self.obstacle_index = {o.name: k for k, o in enumerate(case.obstacle)}
+        # boundary-particle body ids: rigid obstacles first, then the FEM bodies (elastic obstacles)
+        self.body_index = {o.name: k for k, o in enumerate(case.obstacle)}
+        self.solid_index = {b.name: len(case.obstacle) + k for k, b in enumerate(case.solid)}
         # vertical sample lines of the height gauges
         height = case.tank.size[-1]
         self._zs = np.arange(0.0, 1.25 * height, 0.25 * self.dx)
@@ -122,7 +125,8 @@ class ProbeSet:
                 near = fl & (s.pos[:, vert] < 2.0 * self.h - 0.5 * self.dx)
                 row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
             elif pr.kind == "force":
-                sel = (~fl) & (s.body == self.obstacle_index[pr.obstacle])
+                body = self.body_index[pr.obstacle] if pr.obstacle is not None else self.solid_index[pr.solid]
+                sel = (~fl) & (s.body == body)
                 f = (s.mass[sel, None] * s.acc[sel, :]).sum(axis=0)
                 row.append([float(v) for v in f[: self.dim]])
             elif pr.kind == "kinetic_energy":

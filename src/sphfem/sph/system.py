@@ -38,8 +38,12 @@ class Derived:
     domain_hi: np.ndarray  # (3,)
 
 
-def build_particles(case: Case) -> tuple[Particles, Derived]:
-    """Lattices for fluid, tank walls and obstacles, with the hydrostatic initial density."""
+def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tuple[Particles, Derived]:
+    """Lattices for fluid, tank walls and obstacles, with the hydrostatic initial density.
+
+    ``extra``: more boundary particles as (points (n, dim), body id), appended last in that order (the
+    boundary particles of FEM bodies; body ids after the rigid obstacles').
+    """
     dim = case.dim
     dx = case.particles.dx
     layers = case.particles.boundary_layers
@@ -61,6 +65,9 @@ def build_particles(case: Case) -> tuple[Particles, Derived]:
         pts = box_shell(lo, hi, dx, layers)
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
+    for pts, body in extra:
+        bound_parts.append(pts)
+        bound_body.append(np.full(pts.shape[0], body, dtype=np.int32))
     xb = np.concatenate(bound_parts)
 
     g = np.zeros(3)
@@ -111,9 +118,22 @@ def build_particles(case: Case) -> tuple[Particles, Derived]:
 class FluidSystem:
     """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
 
-    def __init__(self, case: Case):
+    def __init__(self, case: Case, solids=()):
+        from ..coupling.stepping import Coupling
+        from ..coupling.surface import seed
+
         self.case = case
-        self.state, self.derived = build_particles(case)
+        layers = case.particles.boundary_layers
+        attachments = [seed(b.mesh, case.particles.dx, layers) for b in solids]
+        n_obst = len(case.obstacle)
+        self.state, self.derived = build_particles(
+            case, [(a.points, n_obst + k) for k, a in enumerate(attachments)])
+        n = self.state.n
+        first = n - sum(len(a.points) for a in attachments)
+        self.couplings: list[Coupling] = []
+        for body, a in zip(solids, attachments):
+            self.couplings.append(Coupling(body, a, np.arange(first, first + len(a.points))))
+            first += len(a.points)
         d = self.derived
         ph = case.physics
         self.params = PairParams(
@@ -135,6 +155,7 @@ class FluidSystem:
         self.removed_mass = 0.0
         self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
         self.probes = ProbeSet(case, d.h, KERNELS[ph.kernel])
+        self._row_of_pid = np.zeros(self.state.n, dtype=np.int64)
         self._sort()
         self._rates()
         vmax, amax = self._maxima_after_kick(0.0)
@@ -144,6 +165,10 @@ class FluidSystem:
     def _sort(self) -> None:
         order = self.cells.sort(self.state.pos)
         self.state = self.state.take(order)
+        if self.couplings:
+            self._row_of_pid[self.state.pid] = np.arange(self.state.n)
+            for c in self.couplings:
+                c.locate(self._row_of_pid)
 
     def _rates(self) -> None:
         s, g = self.state, self.grid

@@ -1,0 +1,59 @@
+"""Coupling of one FEM body with the SPH fluid, and the order of a coupled step.
+
+A coupled step of size dt (the fluid's step), explicit and staggered (Ren & Shu 2020):
+
+1. the fluid forces on the body's boundary particles at t_n go to its nodes (:func:`transfer.spread`);
+2. the body advances t_n -> t_n + dt in ceil(dt / dt_solid) central-difference sub-steps under those forces
+   (sub-cycling; with ``coupling.subcycle = false`` every system takes the smallest step instead);
+3. the boundary particles move to the body's new surface, with the time-averaged velocity
+   (x^{n+1} - x^n) / dt over the sub-steps, which the fluid sees in its continuity and viscous terms;
+4. the fluid takes its leapfrog step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..fem.body import SolidBody
+from .surface import Attachment
+from .transfer import interpolate, spread
+
+
+class Coupling:
+    """Boundary particles ``pids`` of the fluid state ride on ``body``'s surface."""
+
+    def __init__(self, body: SolidBody, attachment: Attachment, pids: np.ndarray):
+        self.body = body
+        self.attachment = attachment
+        self.pids = pids
+        self.rows = np.zeros(len(pids), dtype=np.int64)
+        nb = len(pids)
+        self._x = np.zeros((nb, 3))
+        self._f = np.zeros((nb, 3))
+        self._ident = np.arange(nb, dtype=np.int64)
+
+    def locate(self, row_of_pid: np.ndarray) -> None:
+        self.rows = row_of_pid[self.pids]
+
+    def forces_to_nodes(self, state) -> None:
+        """body.f_coupling = sum over its boundary particles of N_a * (fluid force on the particle)."""
+        r = self.rows
+        self._f[:] = state.mass[r, None] * state.acc[r]
+        a = self.attachment
+        spread(a.nodes, a.weights, self._f, self._ident, self.body.f_coupling)
+
+    def fluid_force(self, state) -> np.ndarray:
+        """Total fluid force on the body's boundary particles (dim,)."""
+        r = self.rows
+        return (state.mass[r, None] * state.acc[r]).sum(axis=0)[: self.body.dim]
+
+    def move_particles(self, state, dt: float) -> None:
+        """Boundary particles to the body's current surface; velocity (x_new - x_old) / dt."""
+        a = self.attachment
+        b = self.body
+        dim = b.dim
+        interpolate(a.nodes, a.weights, b.mesh.points + b.u, self._ident, self._x)
+        r = self.rows
+        if dt > 0:
+            state.vel[r, :dim] = (self._x[:, :dim] - state.pos[r, :dim]) / dt
+        state.pos[r, :dim] = self._x[:, :dim]

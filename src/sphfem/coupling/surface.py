@@ -1,0 +1,88 @@
+"""Boundary particles of an FEM body: seeded inside the solid along its surface, attached to elements.
+
+Particles sit on a lattice of spacing ~dx aligned with the body's bounding box (the same lattice a rigid box
+obstacle gets, :func:`sphfem.geometry.lattice.box_shell`), kept where they lie inside the reference mesh and
+within ``layers`` spacings of its boundary. Each is attached to the element containing it by its reference
+coordinates xi; its position is then sum_a N_a(xi) x_a and its velocity sum_a N_a(xi) v_a for the current
+nodal positions x_a and velocities v_a (Ren & Shu 2020; Chrono::FSI does the same for its FEA meshes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..fem.mesh import Mesh, boundary_facets
+from ..geometry.lattice import _axis, _grid
+
+
+@dataclass(slots=True)
+class Attachment:
+    """Boundary particles of one body.
+
+    points (nb, dim) m -- reference positions
+    nodes  (nb, nodes_per_element) int64 -- the element's nodes
+    weights (nb, nodes_per_element) -- shape functions N_a(xi); each row sums to 1
+    """
+
+    points: np.ndarray
+    nodes: np.ndarray
+    weights: np.ndarray
+
+
+def locate(mesh: Mesh, points: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+    """Element containing each point (-1 outside) and its reference coordinates (corner simplex barycentrics)."""
+    el = mesh.element
+    corners = mesh.points[mesh.cells[:, : el.corners]]
+    centroids = corners.mean(axis=1)
+    k = min(24, len(mesh.cells))
+    _, cand = cKDTree(centroids).query(points, k=k)
+    cand = np.atleast_2d(cand).reshape(len(points), -1)
+    elem = -np.ones(len(points), dtype=np.int64)
+    xi = np.zeros((len(points), mesh.dim))
+    T = np.transpose(corners[:, 1:] - corners[:, :1], (0, 2, 1))
+    Tinv = np.linalg.inv(T)
+    for j in range(cand.shape[1]):
+        todo = elem < 0
+        if not todo.any():
+            break
+        e = cand[todo, j]
+        x = np.einsum("nij,nj->ni", Tinv[e], points[todo] - corners[e, 0])
+        inside = np.all(x >= -tol, axis=1) & (x.sum(axis=1) <= 1 + tol)
+        idx = np.nonzero(todo)[0][inside]
+        elem[idx] = e[inside]
+        xi[idx] = x[inside]
+    return elem, xi
+
+
+def surface_distance(mesh: Mesh, points: np.ndarray, spacing: float) -> np.ndarray:
+    """Distance from each point to the mesh boundary, to within ``spacing`` / 8 (dense boundary samples)."""
+    facets = boundary_facets(mesh)[:, : mesh.dim]
+    c = mesh.points[facets]
+    samples = []
+    n = max(2, int(np.ceil(np.max(np.linalg.norm(c[:, 1] - c[:, 0], axis=1)) / (spacing / 8))) + 1)
+    s = np.linspace(0, 1, n)
+    if mesh.dim == 2:
+        samples = c[:, None, 0] + s[None, :, None] * (c[:, None, 1] - c[:, None, 0])
+    else:
+        a, b = np.meshgrid(s, s, indexing="ij")
+        keep = a + b <= 1
+        a, b = a[keep], b[keep]
+        samples = c[:, None, 0] + a[None, :, None] * (c[:, None, 1] - c[:, None, 0]) + b[None, :, None] * (c[:, None, 2] - c[:, None, 0])
+    d, _ = cKDTree(samples.reshape(-1, mesh.dim)).query(points)
+    return d
+
+
+def seed(mesh: Mesh, dx: float, layers: int) -> Attachment:
+    lo = mesh.points.min(axis=0)
+    hi = mesh.points.max(axis=0)
+    pts = _grid(*[_axis(a, b, dx, False) for a, b in zip(lo, hi)])
+    elem, xi = locate(mesh, pts)
+    pts, elem, xi = pts[elem >= 0], elem[elem >= 0], xi[elem >= 0]
+    depth = surface_distance(mesh, pts, dx)
+    near = depth < layers * dx
+    pts, elem, xi = pts[near], elem[near], xi[near]
+    weights = np.stack([mesh.element.shape(x) for x in xi]) if len(xi) else np.zeros((0, mesh.element.nodes))
+    return Attachment(pts, mesh.cells[elem], weights)
