@@ -83,12 +83,15 @@ def cmd_check(args) -> int:
         lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
         lines.append(f"c0          {d.c0:.6g} m/s")
     base = Path(args.case).parent if args.case else None
+    subcycle = bool(case.fluid) and case.coupling.subcycle
     for k, spec in enumerate(case.solid):
         body = SolidBody(case, k, base)
-        if not body.static:
+        if not body.static and not subcycle:
             dts.append(body.dt_next)
         work += len(body.mesh.points)
         step = "static" if body.static else f"dynamic, stable dt {body.dt_next:.4g} s"
+        if subcycle and dts:
+            step += f", ~{math.ceil(dts[0] / body.dt_next)} sub-steps per fluid step"
         lines.append(f"solid       {spec.name}: {len(body.mesh.points)} nodes, {len(body.mesh.cells)} {spec.element} "
                      f"elements, {step}")
     if dts:
