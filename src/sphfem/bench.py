@@ -13,36 +13,12 @@ import numba as nb
 import numpy as np
 
 from .case.load import load_case
-from .sph.neighbours import cell_coord
-
-
-@nb.njit(cache=True, parallel=True)
-def count_pairs(pos, fluid, offsets, lo, inv_cell, dims, radius, out):
-    """Neighbours within ``radius`` of each particle that the pair pass evaluates (boundary-boundary skipped)."""
-    r2max = radius * radius
-    for i in nb.prange(pos.shape[0]):
-        cx = cell_coord(pos[i, 0], lo[0], inv_cell, dims[0])
-        cy = cell_coord(pos[i, 1], lo[1], inv_cell, dims[1])
-        cz = cell_coord(pos[i, 2], lo[2], inv_cell, dims[2])
-        x0, x1 = max(cx - 1, 0), min(cx + 1, dims[0] - 1)
-        k = 0
-        for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
-            for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
-                row = dims[0] * (y + dims[1] * z)
-                for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
-                    if j == i or (fluid[i] == 0 and fluid[j] == 0):
-                        continue
-                    d0 = pos[i, 0] - pos[j, 0]
-                    d1 = pos[i, 1] - pos[j, 1]
-                    d2 = pos[i, 2] - pos[j, 2]
-                    if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
-                        k += 1
-        out[i] = k
+from .sph.neighbours import walk_pairs
 
 
 def spheric_case(particles: int, steps: int):
     """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles."""
-    from .simulation import build_particles
+    from .sph.system import build_particles
 
     text = resources.files("sphfem").joinpath("cases/spheric_test2.toml").read_text()
     dx = 0.02
@@ -72,7 +48,8 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2) -> dict:
     fluid = sim.fluid
     s, g = fluid.state, fluid.grid
     counts = np.zeros(s.n, dtype=np.int64)
-    count_pairs(s.pos, s.fluid, fluid.cells.offsets, g.lo, 1.0 / g.cell, g.dims, 2.0 * fluid.derived.h, counts)
+    none = np.zeros(0, dtype=np.int64)
+    walk_pairs(s.pos, s.fluid, fluid.cells.offsets, g.lo, 1.0 / g.cell, g.dims, 2.0 * fluid.derived.h, none, none, counts)
     fl = s.fluid == 1
     persistent = s.nbytes + fluid.cells.nbytes
     return {

@@ -123,3 +123,15 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     assert "Traceback" not in err
     summary, _ = check_run_folder(out)
     assert summary["status"].startswith("interrupted")
+
+
+def test_bench_prints_one_json_line():
+    res = sphfem("bench", "--particles", "8000", "--steps", "2")
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.strip().splitlines()
+    assert len(lines) == 1
+    out = json.loads(lines[0])
+    for key in ("particles", "neighbours_mean", "particle_steps_per_s", "pairs_per_s", "compile_s", "bytes_per_particle"):
+        assert out[key] > 0
+    assert 4000 < out["particles"] < 16000
+    assert 100 < out["neighbours_mean"] < 250  # h = sqrt(3) dx in 3-D: ~170 within 2h in the bulk

@@ -43,6 +43,18 @@ def geometry(mesh: Mesh, thickness: float = 1.0) -> Geometry:
 
 
 @nb.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _gradient(e, q, cells, dndx, u, F):
+    """F = I + sum_a u_a (x) dN_a/dX at quadrature point q of element e."""
+    nn, dim = dndx.shape[2], dndx.shape[3]
+    for i in range(dim):
+        for j in range(dim):
+            s = 1.0 if i == j else 0.0
+            for a in range(nn):
+                s += u[cells[e, a], i] * dndx[e, q, a, j]
+            F[i, j] = s
+
+
+@nb.njit(cache=True, fastmath=FASTMATH, inline="always")
 def _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work):
     """Internal force of element e into fe[e]; returns its smallest det F."""
     _, nq, nn, dim = dndx.shape
@@ -51,12 +63,7 @@ def _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work):
             fe[e, a, i] = 0.0
     jm = 1e300
     for q in range(nq):
-        for i in range(dim):
-            for j in range(dim):
-                s = 1.0 if i == j else 0.0
-                for a in range(nn):
-                    s += u[cells[e, a], i] * dndx[e, q, a, j]
-                F[i, j] = s
+        _gradient(e, q, cells, dndx, u, F)
         J = stress(mat, F, lam, mu, dim, P, work)
         if J < jm:
             jm = J
@@ -106,30 +113,19 @@ def scatter(cells, fe, out):
 @nb.njit(cache=True, parallel=True)
 def deformation_gradients(cells, dndx, u, out):
     """F at every quadrature point: out (ne, nq, dim, dim)."""
-    ne, nq, nn, dim = dndx.shape
-    for e in nb.prange(ne):
-        for q in range(nq):
-            for i in range(dim):
-                for j in range(dim):
-                    s = 1.0 if i == j else 0.0
-                    for a in range(nn):
-                        s += u[cells[e, a], i] * dndx[e, q, a, j]
-                    out[e, q, i, j] = s
+    for e in nb.prange(dndx.shape[0]):
+        for q in range(dndx.shape[1]):
+            _gradient(e, q, cells, dndx, u, out[e, q])
 
 
 @nb.njit(cache=True)
 def strain_energy(cells, dndx, wdet, u, mat, lam, mu):
-    ne, nq, nn, dim = dndx.shape
+    ne, nq, _, dim = dndx.shape
     F = np.empty((dim, dim))
     total = 0.0
     for e in range(ne):
         for q in range(nq):
-            for i in range(dim):
-                for j in range(dim):
-                    s = 1.0 if i == j else 0.0
-                    for a in range(nn):
-                        s += u[cells[e, a], i] * dndx[e, q, a, j]
-                    F[i, j] = s
+            _gradient(e, q, cells, dndx, u, F)
             total += wdet[e, q] * energy_density(mat, F, lam, mu, dim)
     return total
 

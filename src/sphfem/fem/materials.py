@@ -59,6 +59,20 @@ def _inv_t(F, dim, J, out):
             out[i, j] = (F[i1, j1] * F[i2, j2] - F[i1, j2] * F[i2, j1]) / J  # cofactor / J = F^-T
 
 
+@nb.njit(cache=True, inline="always")
+def _green(F, dim, E):
+    """E = (F^T F - I) / 2; returns tr E."""
+    tr = 0.0
+    for i in range(dim):
+        for j in range(dim):
+            c = 0.0
+            for k in range(dim):
+                c += F[k, i] * F[k, j]
+            E[i, j] = 0.5 * (c - (1.0 if i == j else 0.0))
+        tr += E[i, i]
+    return tr
+
+
 @nb.njit(cache=True)
 def stress(mat, F, lam, mu, dim, P, work):
     """First Piola-Kirchhoff stress P (dim x dim) of deformation gradient F; ``work`` is dim x dim scratch.
@@ -76,15 +90,7 @@ def stress(mat, F, lam, mu, dim, P, work):
                 P[i, j] = 2.0 * mu * eps + (lam * tr if i == j else 0.0)
         return J
     if mat == SVK:
-        # work = E
-        tr = 0.0
-        for i in range(dim):
-            for j in range(dim):
-                c = 0.0
-                for k in range(dim):
-                    c += F[k, i] * F[k, j]
-                work[i, j] = 0.5 * (c - (1.0 if i == j else 0.0))
-            tr += work[i, i]
+        tr = _green(F, dim, work)  # work = E
         for i in range(dim):
             for j in range(dim):
                 work[i, j] = 2.0 * mu * work[i, j] + (lam * tr if i == j else 0.0)  # now S
@@ -122,18 +128,9 @@ def energy_density(mat, F, lam, mu, dim):
                 ee += eps * eps
         return 0.5 * lam * tr * tr + mu * ee
     if mat == SVK:
-        tr = 0.0
-        ee = 0.0
-        for i in range(dim):
-            for j in range(dim):
-                c = 0.0
-                for k in range(dim):
-                    c += F[k, i] * F[k, j]
-                e = 0.5 * (c - (1.0 if i == j else 0.0))
-                ee += e * e
-                if i == j:
-                    tr += e
-        return 0.5 * lam * tr * tr + mu * ee
+        E = np.empty((dim, dim))
+        tr = _green(F, dim, E)
+        return 0.5 * lam * tr * tr + mu * np.sum(E * E)
     J = _det(F, dim)
     trc = 0.0
     for i in range(dim):

@@ -36,16 +36,24 @@ KERNELS: dict[str, int] = {"wendland_c2": WENDLAND_C2, "cubic_spline": CUBIC_SPL
 
 
 @nb.njit(cache=True, inline="always")
+def _norm(kid: int, h: float, dim: int) -> float:
+    """Normalisation of the Wendland and cubic-spline kernels."""
+    if kid == WENDLAND_C2:
+        return 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h * h * h)
+    return 10.0 / (7.0 * math.pi * h * h) if dim == 2 else 1.0 / (math.pi * h * h * h)
+
+
+@nb.njit(cache=True, inline="always")
 def kernel_w(kid: int, r: float, h: float, dim: int) -> float:
     q = r / h
     if q >= 2.0:
         return 0.0
     if kid == WENDLAND_C2:
-        a = 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h * h * h)
+        a = _norm(kid, h, dim)
         t = 1.0 - 0.5 * q
         return a * t * t * t * t * (2.0 * q + 1.0)
     if kid == CUBIC_SPLINE:
-        a = 10.0 / (7.0 * math.pi * h * h) if dim == 2 else 1.0 / (math.pi * h * h * h)
+        a = _norm(kid, h, dim)
         if q < 1.0:
             return a * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
         t = 2.0 - q
@@ -65,11 +73,10 @@ def kernel_f(kid: int, r: float, h: float, dim: int) -> float:
     if q >= 2.0:
         return 0.0
     if kid == WENDLAND_C2:
-        a = 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h * h * h)
         t = 1.0 - 0.5 * q
-        return -5.0 * a * t * t * t / (h * h)
+        return -5.0 * _norm(kid, h, dim) * t * t * t / (h * h)
     if kid == CUBIC_SPLINE:
-        a = 10.0 / (7.0 * math.pi * h * h) if dim == 2 else 1.0 / (math.pi * h * h * h)
+        a = _norm(kid, h, dim)
         if q < 1.0:
             return a * (-3.0 + 2.25 * q) / (h * h)
         t = 2.0 - q

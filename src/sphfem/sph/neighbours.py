@@ -107,50 +107,36 @@ class CellList:
         return self.offsets.nbytes + self._cells.nbytes + self._order.nbytes
 
 
-@nb.njit(cache=True)
-def _count_pairs(pos, offsets, lo, inv_cell, dims, radius, counts):
+@nb.njit(cache=True, parallel=True)
+def walk_pairs(pos, fluid, offsets, lo, inv_cell, dims, radius, start, out, counts):
+    """Neighbours j != i within ``radius`` of each (cell-sorted) particle i, boundary-boundary pairs skipped
+    (``fluid`` 0 for boundary particles), as the pair pass sees them.
+
+    With ``start`` empty, only count them into ``counts``; else write them to ``out[start[i]:start[i+1]]``.
+    """
     r2max = radius * radius
-    for i in range(pos.shape[0]):
+    fill = start.shape[0] > 0
+    for i in nb.prange(pos.shape[0]):
         cx = cell_coord(pos[i, 0], lo[0], inv_cell, dims[0])
         cy = cell_coord(pos[i, 1], lo[1], inv_cell, dims[1])
         cz = cell_coord(pos[i, 2], lo[2], inv_cell, dims[2])
         x0, x1 = max(cx - 1, 0), min(cx + 1, dims[0] - 1)
-        k = 0
+        k = start[i] if fill else 0
         for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
             for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
                 row = dims[0] * (y + dims[1] * z)
                 for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
-                    if j == i:
+                    if j == i or (fluid[i] == 0 and fluid[j] == 0):
                         continue
                     d0 = pos[i, 0] - pos[j, 0]
                     d1 = pos[i, 1] - pos[j, 1]
                     d2 = pos[i, 2] - pos[j, 2]
                     if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
+                        if fill:
+                            out[k] = j
                         k += 1
-        counts[i] = k
-
-
-@nb.njit(cache=True)
-def _fill_pairs(pos, offsets, lo, inv_cell, dims, radius, start, out):
-    r2max = radius * radius
-    for i in range(pos.shape[0]):
-        cx = cell_coord(pos[i, 0], lo[0], inv_cell, dims[0])
-        cy = cell_coord(pos[i, 1], lo[1], inv_cell, dims[1])
-        cz = cell_coord(pos[i, 2], lo[2], inv_cell, dims[2])
-        x0, x1 = max(cx - 1, 0), min(cx + 1, dims[0] - 1)
-        k = start[i]
-        for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
-            for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
-                row = dims[0] * (y + dims[1] * z)
-                for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
-                    if j == i:
-                        continue
-                    d0 = pos[i, 0] - pos[j, 0]
-                    d1 = pos[i, 1] - pos[j, 1]
-                    d2 = pos[i, 2] - pos[j, 2]
-                    if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
-                        out[k] = j
-                        k += 1
+        if not fill:
+            counts[i] = k
 
 
 def neighbour_lists(pos: np.ndarray, radius: float, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
@@ -165,12 +151,14 @@ def neighbour_lists(pos: np.ndarray, radius: float, grid: Grid) -> tuple[np.ndar
     cl = CellList(grid)
     order = cl.sort(pos)
     sp = pos[order]
+    every = np.ones(pos.shape[0], dtype=np.uint8)  # all particles count as fluid: no pair is skipped
+    args = (sp, every, cl.offsets, grid.lo, 1.0 / grid.cell, grid.dims, radius)
     counts = np.zeros(pos.shape[0], dtype=np.int64)
-    _count_pairs(sp, cl.offsets, grid.lo, 1.0 / grid.cell, grid.dims, radius, counts)
+    walk_pairs(*args, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), counts)
     start = np.zeros(pos.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=start[1:])
     out = np.empty(start[-1], dtype=np.int64)
-    _fill_pairs(sp, cl.offsets, grid.lo, 1.0 / grid.cell, grid.dims, radius, start, out)
+    walk_pairs(*args, start, out, counts)
     # back to original indices
     inv_counts = np.empty_like(counts)
     inv_counts[order] = counts
