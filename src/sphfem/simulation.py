@@ -61,6 +61,7 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.hooks: list[Callable[["Simulation"], None]] = []
+        self.timing = {"fluid": 0.0, "solids": 0.0, "transfer": 0.0}  # wall seconds spent in each part of step()
         self.probe_columns = probe_columns(case)
         self.probe_rows: list[list[float]] = []
         self.dt = self._common_dt()
@@ -92,14 +93,23 @@ class Simulation:
         """Advance every system by the common step ``self.dt`` and choose the next one."""
         dt = self.dt
         t_new = self.t + dt
+        clock = time.perf_counter
+        t0 = clock()
         for c in self.couplings:
             c.forces_to_nodes(self.fluid.state)
+        t1 = clock()
         for body in self.solids:
             body.step(dt, t_new, max(1, math.ceil(dt / body.dt_next * (1 - 1e-12))))
+        t2 = clock()
         for c in self.couplings:
             c.move_particles(self.fluid.state, dt)
+        t3 = clock()
         if self.fluid is not None:
             self.fluid.step(dt, t_new)
+        t4 = clock()
+        self.timing["transfer"] += (t1 - t0) + (t3 - t2)
+        self.timing["solids"] += t2 - t1
+        self.timing["fluid"] += t4 - t3
         self.t = t_new
         self.steps += 1
         self.dt = self._common_dt()
@@ -156,6 +166,7 @@ class Simulation:
             "wall_s": wall_s,
             "compile_s": compile_s,
             "particle_steps_per_s": rate,
+            "step_time_s": dict(self.timing),
             "sphfem_version": __version__,
             "git": _git_hash(),
             "python": platform.python_version(),

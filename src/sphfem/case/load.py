@@ -37,7 +37,8 @@ def _describe(err: dict) -> str:
     kind = err["type"]
     value = err.get("input")
     if kind == "extra_forbidden":
-        what = "section" if isinstance(value, dict | list) and value and all(isinstance(v, dict) for v in (value if isinstance(value, list) else [value])) else "key"
+        tables = value if isinstance(value, list) else [value]
+        what = "section" if value and all(isinstance(v, dict) for v in tables) else "key"
         return f"{key}: unknown {what}; see docs/case-reference.md for the keys allowed"
     if kind == "missing":
         what = "section" if key.count(".") == 0 and key in Case.model_fields and key not in ("dim", "title") else "key"

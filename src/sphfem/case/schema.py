@@ -65,7 +65,9 @@ class Physics(Section):
     eos: Literal["linear", "tait"] = _f("linear", "equation of state: 'linear' p = c0^2 (rho - rho0) (Ren & Shu 2020), 'tait'")
     gamma: float = _f(7.0, "Tait exponent", "", gt=0.0)
     c0: float | None = _f(None, "speed of sound; default c0_factor * sqrt(g H_max)", "m/s", gt=0.0)
-    c0_factor: float = _f(10.0, "c0 = c0_factor * sqrt(g H_max), g = the magnitude of gravity, H_max the highest fluid top above the floor", "", gt=0.0)
+    c0_factor: float = _f(
+        10.0, "c0 = c0_factor * sqrt(g H_max), g = the magnitude of gravity, H_max the highest fluid top above the floor",
+        "", gt=0.0)
     kernel: Literal["wendland_c2", "cubic_spline", "muller"] = _f("wendland_c2", "smoothing kernel")
     viscosity: Literal["artificial", "laminar"] = _f("artificial", "viscosity model")
     alpha: float = _f(0.01, "artificial viscosity coefficient (Monaghan 1992)", "", ge=0.0)

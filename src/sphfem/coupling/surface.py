@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..fem.mesh import Mesh, boundary_facets
-from ..geometry.lattice import _axis, _grid
+from ..geometry.lattice import axis_points, grid_points
 
 
 @dataclass(slots=True)
@@ -78,7 +78,7 @@ def surface_distance(mesh: Mesh, points: np.ndarray, spacing: float) -> np.ndarr
 def seed(mesh: Mesh, dx: float, layers: int) -> Attachment:
     lo = mesh.points.min(axis=0)
     hi = mesh.points.max(axis=0)
-    pts = _grid(*[_axis(a, b, dx, False) for a, b in zip(lo, hi)])
+    pts = grid_points(*[axis_points(a, b, dx, False) for a, b in zip(lo, hi)])
     elem, xi = locate(mesh, pts)
     pts, elem, xi = pts[elem >= 0], elem[elem >= 0], xi[elem >= 0]
     depth = surface_distance(mesh, pts, dx)

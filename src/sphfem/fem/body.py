@@ -14,8 +14,17 @@ from ..case.load import CaseError
 from ..case.schema import Case, Solid
 from ..errors import Unstable
 from . import mesh as meshes
-from .assembly import (InternalForce, body_force, central_difference, deformation_gradients, facet_traction, geometry, lumped_mass,
-                       stiffness, strain_energy)
+from .assembly import (
+    InternalForce,
+    body_force,
+    central_difference,
+    deformation_gradients,
+    facet_traction,
+    geometry,
+    lumped_mass,
+    stiffness,
+    strain_energy,
+)
 from .dynamics import max_frequency, solve_static, stable_dt
 from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame, stress
 

@@ -109,12 +109,10 @@ def mass_rule(el: Element) -> tuple[np.ndarray, np.ndarray]:
     if el.order == 1:
         return ELEMENTS["t10"].points, ELEMENTS["t10"].weights
     # degree-4 rule (Keast, 11 points)
-    p, w = [], []
-    p.append([0.25, 0.25, 0.25]); w.append(-0.0131555555555556)
-    for x, y in ((0.0714285714285714, 0.785714285714286),):
-        for perm in ([x, x, x], [y, x, x], [x, y, x], [x, x, y]):
-            p.append(perm); w.append(0.00762222222222222)
+    x, y = 0.0714285714285714, 0.785714285714286
+    p = [[0.25, 0.25, 0.25], [x, x, x], [y, x, x], [x, y, x], [x, x, y]]
+    w = [-0.0131555555555556] + [0.00762222222222222] * 4
     x, y = 0.399403576166799, 0.100596423833201
-    for perm in ([x, x, y], [x, y, x], [y, x, x], [x, y, y], [y, x, y], [y, y, x]):
-        p.append(perm); w.append(0.0248888888888889)
+    p += [[x, x, y], [x, y, x], [y, x, x], [x, y, y], [y, x, y], [y, y, x]]
+    w += [0.0248888888888889] * 6
     return np.array(p), np.array(w)

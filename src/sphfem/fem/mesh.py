@@ -131,12 +131,12 @@ def polygon(vertices, size: float, element: str = "t3") -> Mesh:
 
 def read(path: str | Path, element: str | None = None) -> Mesh:
     """Import a triangle / tetrahedron mesh with meshio (the highest-dimensional cell block is used)."""
+    import contextlib
+    import io
+
     import meshio
 
     from .elements import BY_MESHIO
-
-    import contextlib
-    import io
 
     chatter = io.StringIO()
     try:
@@ -242,12 +242,13 @@ def check_mesh(mesh: Mesh, name: str = "mesh", min_quality: float | None = None)
         raise MeshError(f"{name}: non-finite node coordinates")
     vol = signed_measures(mesh)
     scale = np.abs(vol).mean()
+    measure = "area" if mesh.dim == 2 else "volume"
     bad = np.nonzero(np.abs(vol) <= 1e-10 * max(scale, 1e-300))[0]
     if bad.size:
-        raise MeshError(f"{name}: element {bad[0]} is degenerate (zero {'area' if mesh.dim == 2 else 'volume'}); {bad.size} such elements")
+        raise MeshError(f"{name}: element {bad[0]} is degenerate (zero {measure}); {bad.size} such elements")
     bad = np.nonzero(vol < 0)[0]
     if bad.size:
-        raise MeshError(f"{name}: element {bad[0]} is inverted (negative {'area' if mesh.dim == 2 else 'volume'}); {bad.size} such elements")
+        raise MeshError(f"{name}: element {bad[0]} is inverted (negative {measure}); {bad.size} such elements")
     if mesh.element.order == 2:
         _check_quadratic_jacobians(mesh, name)
     unused = np.setdiff1d(np.arange(len(mesh.points)), mesh.cells)

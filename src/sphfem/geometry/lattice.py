@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def _axis(a: float, b: float, dx: float, shifted: bool) -> np.ndarray:
+def axis_points(a: float, b: float, dx: float, shifted: bool) -> np.ndarray:
     """Points along [a, b] at a spacing close to dx: cell centres, or (shifted) cell edges with both ends."""
     n = max(1, int(round((b - a) / dx)))
     s = (b - a) / n
@@ -20,7 +20,7 @@ def _axis(a: float, b: float, dx: float, shifted: bool) -> np.ndarray:
     return a + s * (np.arange(n) + 0.5)
 
 
-def _grid(*axes: np.ndarray) -> np.ndarray:
+def grid_points(*axes: np.ndarray) -> np.ndarray:
     mesh = np.meshgrid(*axes, indexing="ij")
     return np.stack([m.ravel() for m in mesh], axis=1)
 
@@ -31,7 +31,7 @@ def fluid_box(lo, hi, dx: float) -> np.ndarray:
     for a, b in zip(lo, hi):
         n = max(1, int(round((b - a) / dx)))
         axes.append(a + dx * (np.arange(n) + 0.5))
-    return _grid(*axes)
+    return grid_points(*axes)
 
 
 def tank_walls(size, dx: float, layers: int, stagger: bool) -> np.ndarray:
@@ -44,10 +44,10 @@ def tank_walls(size, dx: float, layers: int, stagger: bool) -> np.ndarray:
         sh = stagger and k % 2 == 1
         off = (k + 0.5) * dx
         # floor, under the side walls too
-        tang = [_axis(-t, size[a] + t, dx, sh) for a in range(dim - 1)]
-        parts.append(_grid(*tang, np.array([-off])))
+        tang = [axis_points(-t, size[a] + t, dx, sh) for a in range(dim - 1)]
+        parts.append(grid_points(*tang, np.array([-off])))
         # walls normal to x (full extent in y), then walls normal to y (3-D, between the x walls)
-        up = _axis(0.0, height, dx, sh)
+        up = axis_points(0.0, height, dx, sh)
         for a in range(dim - 1):
             for x in (-off, size[a] + off):
                 axes = []
@@ -55,17 +55,17 @@ def tank_walls(size, dx: float, layers: int, stagger: bool) -> np.ndarray:
                     if b == a:
                         axes.append(np.array([x]))
                     elif b < a:
-                        axes.append(_axis(0.0, size[b], dx, sh))
+                        axes.append(axis_points(0.0, size[b], dx, sh))
                     else:
-                        axes.append(_axis(-t, size[b] + t, dx, sh))
-                parts.append(_grid(*axes, up))
+                        axes.append(axis_points(-t, size[b] + t, dx, sh))
+                parts.append(grid_points(*axes, up))
     return np.concatenate(parts)
 
 
 def box_shell(lo, hi, dx: float, layers: int) -> np.ndarray:
     """Boundary particles filling a box to ``layers`` spacings below its surface (solid if thinner)."""
-    axes = [_axis(a, b, dx, False) for a, b in zip(lo, hi)]
-    pts = _grid(*axes)
+    axes = [axis_points(a, b, dx, False) for a, b in zip(lo, hi)]
+    pts = grid_points(*axes)
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
     depth = np.min(np.minimum(pts - lo, hi - pts), axis=1)

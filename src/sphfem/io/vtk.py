@@ -1,6 +1,7 @@
 """ParaView output: one ``.vtu`` per snapshot and part, and a ``.pvd`` time index (``vtk/sphfem.pvd``).
 
-Parts: ``fluid`` and ``boundary`` (walls and obstacles), then one ``solid_NAME`` per FEM body. Files are written atomically; the ``.pvd`` is rewritten
+Parts: ``fluid`` and ``boundary`` (walls and obstacles), then one ``solid_NAME`` per FEM body.
+Files are written atomically; the ``.pvd`` is rewritten
 after each complete snapshot, so it only ever lists whole files.
 """
 

@@ -27,7 +27,6 @@ import math
 from typing import NamedTuple
 
 import numba as nb
-import numpy as np
 
 from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc
