@@ -69,7 +69,7 @@ def test_cantilever_3d_t10_within_2_percent_of_euler_bernoulli():
 def test_cantilever_convergence_order(element, meshes, min_order):
     """Order of the tip-deflection error from successive differences of nested meshes (Richardson).
 
-    Measured: T6 2.0-2.2 (limited by the clamped corner's singularity), T3 ~2 once out of shear locking.
+    Measured: T6 2.25 then 1.96 (limited by the clamped corner's singularity), T3 1.80 once out of shear locking.
     """
     w = np.array([tip_deflection("cantilever_2d.toml", f'solid.0.element="{element}"',
                                  f"solid.0.mesh.divisions=[{nx}, {ny}]") for nx, ny in meshes])

@@ -13,6 +13,8 @@ import numba as nb
 import numpy as np
 
 from ..case.schema import Case
+from ..coupling.stepping import Coupling
+from ..coupling.surface import seed
 from ..errors import Unstable
 from ..geometry.lattice import box_shell, fluid_box, remove_inside, surface_height, tank_walls
 from ..io.probes import ProbeSet
@@ -119,9 +121,6 @@ class FluidSystem:
     """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
 
     def __init__(self, case: Case, solids=()):
-        from ..coupling.stepping import Coupling
-        from ..coupling.surface import seed
-
         self.case = case
         layers = case.particles.boundary_layers
         attachments = [seed(b.mesh, case.particles.dx, layers) for b in solids]
