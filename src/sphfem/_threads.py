@@ -1,12 +1,17 @@
-"""Threading layer choice for numba's parallel loops (see README, "Threads").
+"""numba settings made before numba starts: threading layer and cache folder (see README, "Threads").
 
-Set before numba starts its thread pool. The user's own NUMBA_THREADING_LAYER / OMP_* settings win.
+The user's own NUMBA_THREADING_LAYER / NUMBA_CACHE_DIR settings win.
 """
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 
-def configure_threads() -> None:
+def configure_threads(version: str) -> None:
     os.environ.setdefault("NUMBA_THREADING_LAYER", "workqueue")
+    # one compiled-code cache per sphfem version: numba's cache index pickles the argument types, and an index
+    # written by another version can name a class that no longer exists (an import error at the first call)
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    os.environ.setdefault("NUMBA_CACHE_DIR", str(base / "sphfem" / f"numba-{version}"))

@@ -49,7 +49,7 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2) -> dict:
     s, g = fluid.state, fluid.grid
     counts = np.zeros(s.n, dtype=np.int64)
     none = np.zeros(0, dtype=np.int64)
-    walk_pairs(s.pos, s.fluid, fluid.cells.offsets, g.lo, 1.0 / g.cell, g.dims, 2.0 * fluid.derived.h, none, none, counts)
+    walk_pairs(s.pos, s.fluid, fluid.cells.offsets, g.args, 2.0 * fluid.derived.h, none, none, counts)
     fl = s.fluid == 1
     persistent = s.nbytes + fluid.cells.nbytes
     return {

@@ -101,7 +101,7 @@ class ProbeSet:
         ws = np.zeros(points.shape[0])
         fs = np.zeros(points.shape[0])
         if points.shape[0]:
-            kernel_sums(points, s.pos, s.rho, s.mass, field, s.fluid, cells.offsets, g.lo, 1.0 / g.cell, g.dims,
+            kernel_sums(points, s.pos, s.rho, s.mass, field, s.fluid, cells.offsets, g.args,
                         self.kernel, self.h, self.dim, ws, fs)
         return ws, fs
 

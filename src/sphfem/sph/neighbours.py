@@ -14,37 +14,59 @@ The grid covers the whole domain; particles outside it are removed before binnin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
 
+class GridArgs(NamedTuple):
+    """The grid as the compiled loops take it (a tuple of arrays, no Python object)."""
+
+    lo: np.ndarray  # (3,) m
+    inv_cell: np.ndarray  # (3,) 1/m
+    dims: np.ndarray  # (3,) int64
+    periodic: np.ndarray  # (3,) uint8
+    length: np.ndarray  # (3,) m, the period along periodic axes
+
+
 @dataclass(slots=True)
 class Grid:
-    """Uniform cell grid.
+    """Cell grid tiling the domain box exactly.
 
     lo : (3,) float64, m -- lower corner of the domain
-    cell : float, m -- cell edge (>= kernel support 2h)
+    cell : (3,) float64, m -- cell edges, each >= the kernel support 2h
     dims : (3,) int64 -- cells per axis (dims[2] == 1 in 2-D)
+    periodic : (3,) uint8 -- 1 where the domain is periodic (its length is then the period)
     """
 
     lo: np.ndarray
-    cell: float
+    cell: np.ndarray
     dims: np.ndarray
+    periodic: np.ndarray
 
     @classmethod
-    def covering(cls, lo, hi, support: float, dim: int) -> "Grid":
+    def covering(cls, lo, hi, support: float, dim: int, periodic=None) -> "Grid":
         lo3 = np.zeros(3)
-        hi3 = np.zeros(3)
+        hi3 = np.ones(3)
         lo3[:dim] = lo
         hi3[:dim] = hi
         dims = np.ones(3, dtype=np.int64)
         dims[:dim] = np.maximum(1, np.floor((hi3[:dim] - lo3[:dim]) / support)).astype(np.int64)
-        return cls(lo3, float(support), dims)
+        per = np.zeros(3, dtype=np.uint8)
+        if periodic is not None:
+            per[:dim] = np.asarray(periodic, dtype=bool)
+        if np.any(per.astype(bool) & (dims < 3)):
+            raise ValueError("a periodic axis needs at least 3 cells of the kernel support 2h")
+        return cls(lo3, (hi3 - lo3) / dims, dims, per)
 
     @property
     def n_cells(self) -> int:
         return int(np.prod(self.dims))
+
+    @property
+    def args(self) -> GridArgs:
+        return GridArgs(self.lo, 1.0 / self.cell, self.dims, self.periodic, self.cell * self.dims)
 
 
 @nb.njit(cache=True, inline="always")
@@ -57,14 +79,51 @@ def cell_coord(x: float, lo: float, inv_cell: float, n: int) -> int:
     return c
 
 
+@nb.njit(cache=True, inline="always")
+def cell_of(x, y, z, g):
+    """Cell coordinates of a point (clamped into the grid)."""
+    return (cell_coord(x, g.lo[0], g.inv_cell[0], g.dims[0]), cell_coord(y, g.lo[1], g.inv_cell[1], g.dims[1]),
+            cell_coord(z, g.lo[2], g.inv_cell[2], g.dims[2]))
+
+
+@nb.njit(cache=True, inline="always")
+def axis_cell(c, d, g):
+    """Neighbour cell index c along axis d: (wrapped index, image shift in m, exists)."""
+    n = g.dims[d]
+    if c < 0:
+        if g.periodic[d] == 1:
+            return c + n, -g.length[d], True
+        return 0, 0.0, False
+    if c >= n:
+        if g.periodic[d] == 1:
+            return c - n, g.length[d], True
+        return 0, 0.0, False
+    return c, 0.0, True
+
+
+@nb.njit(cache=True, inline="always")
+def x_segments(g):
+    """How many index ranges a row of neighbour cells is: 1 (contiguous), or 3 when x is periodic."""
+    return 3 if g.periodic[0] == 1 else 1
+
+
+@nb.njit(cache=True, inline="always")
+def x_segment(s, cx, row, offsets, g):
+    """Index range [start, end) of segment s of the neighbour row and the x shift of its images."""
+    if g.periodic[0] == 0:
+        x0 = max(cx - 1, 0)
+        x1 = min(cx + 1, g.dims[0] - 1)
+        return offsets[x0 + row], offsets[x1 + row + 1], 0.0
+    xx, sx, _ = axis_cell(cx - 1 + s, 0, g)
+    return offsets[xx + row], offsets[xx + row + 1], sx
+
+
 @nb.njit(cache=True, parallel=True)
-def cell_ids(pos, lo, inv_cell, dims, out):
+def cell_ids(pos, g, out):
     """Linear cell index of every particle, x fastest."""
     for i in nb.prange(pos.shape[0]):
-        cx = cell_coord(pos[i, 0], lo[0], inv_cell, dims[0])
-        cy = cell_coord(pos[i, 1], lo[1], inv_cell, dims[1])
-        cz = cell_coord(pos[i, 2], lo[2], inv_cell, dims[2])
-        out[i] = cx + dims[0] * (cy + dims[1] * cz)
+        cx, cy, cz = cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
+        out[i] = cx + g.dims[0] * (cy + g.dims[1] * cz)
 
 
 @nb.njit(cache=True)
@@ -98,7 +157,7 @@ class CellList:
             self._cells = np.empty(n, dtype=np.int64)
             self._order = np.empty(n, dtype=np.int64)
         g = self.grid
-        cell_ids(pos, g.lo, 1.0 / g.cell, g.dims, self._cells)
+        cell_ids(pos, g.args, self._cells)
         counting_sort(self._cells, g.n_cells, self._order, self.offsets)
         return self._order
 
@@ -108,7 +167,7 @@ class CellList:
 
 
 @nb.njit(cache=True, parallel=True)
-def walk_pairs(pos, fluid, offsets, lo, inv_cell, dims, radius, start, out, counts):
+def walk_pairs(pos, fluid, offsets, g, radius, start, out, counts):
     """Neighbours j != i within ``radius`` of each (cell-sorted) particle i, boundary-boundary pairs skipped
     (``fluid`` 0 for boundary particles), as the pair pass sees them.
 
@@ -116,25 +175,31 @@ def walk_pairs(pos, fluid, offsets, lo, inv_cell, dims, radius, start, out, coun
     """
     r2max = radius * radius
     fill = start.shape[0] > 0
+    nxs = x_segments(g)
     for i in nb.prange(pos.shape[0]):
-        cx = cell_coord(pos[i, 0], lo[0], inv_cell, dims[0])
-        cy = cell_coord(pos[i, 1], lo[1], inv_cell, dims[1])
-        cz = cell_coord(pos[i, 2], lo[2], inv_cell, dims[2])
-        x0, x1 = max(cx - 1, 0), min(cx + 1, dims[0] - 1)
+        cx, cy, cz = cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
         k = start[i] if fill else 0
-        for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
-            for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
-                row = dims[0] * (y + dims[1] * z)
-                for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
-                    if j == i or (fluid[i] == 0 and fluid[j] == 0):
-                        continue
-                    d0 = pos[i, 0] - pos[j, 0]
-                    d1 = pos[i, 1] - pos[j, 1]
-                    d2 = pos[i, 2] - pos[j, 2]
-                    if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
-                        if fill:
-                            out[k] = j
-                        k += 1
+        for oz in range(-1, 2):
+            z, sz, okz = axis_cell(cz + oz, 2, g)
+            if not okz:
+                continue
+            for oy in range(-1, 2):
+                y, sy, oky = axis_cell(cy + oy, 1, g)
+                if not oky:
+                    continue
+                row = g.dims[0] * (y + g.dims[1] * z)
+                for seg in range(nxs):
+                    j0, j1, sx = x_segment(seg, cx, row, offsets, g)
+                    for j in range(j0, j1):
+                        if j == i or (fluid[i] == 0 and fluid[j] == 0):
+                            continue
+                        d0 = pos[i, 0] - pos[j, 0] - sx
+                        d1 = pos[i, 1] - pos[j, 1] - sy
+                        d2 = pos[i, 2] - pos[j, 2] - sz
+                        if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
+                            if fill:
+                                out[k] = j
+                            k += 1
         if not fill:
             counts[i] = k
 
@@ -145,14 +210,14 @@ def neighbour_lists(pos: np.ndarray, radius: float, grid: Grid) -> tuple[np.ndar
     For tests, probes and diagnostics; the solver's pair loops do not store pairs.
     Returns ``(start, index)``: the neighbours of i are ``index[start[i]:start[i+1]]``, sorted.
     """
-    if radius > grid.cell * (1 + 1e-12):
+    if radius > grid.cell[grid.dims > 1].min(initial=np.inf) * (1 + 1e-12):
         raise ValueError(f"radius {radius} exceeds the cell size {grid.cell}")
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     cl = CellList(grid)
     order = cl.sort(pos)
     sp = pos[order]
     every = np.ones(pos.shape[0], dtype=np.uint8)  # all particles count as fluid: no pair is skipped
-    args = (sp, every, cl.offsets, grid.lo, 1.0 / grid.cell, grid.dims, radius)
+    args = (sp, every, cl.offsets, grid.args, radius)
     counts = np.zeros(pos.shape[0], dtype=np.int64)
     walk_pairs(*args, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), counts)
     start = np.zeros(pos.shape[0] + 1, dtype=np.int64)

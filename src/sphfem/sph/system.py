@@ -146,6 +146,7 @@ class FluidSystem:
         self._nu = ph.nu if ph.viscosity == "laminar" else 0.0
         self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim)
         self.cells = CellList(self.grid)
+        self._grid_args = self.grid.args
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
@@ -171,8 +172,8 @@ class FluidSystem:
 
     def _rates(self) -> None:
         s, g = self.state, self.grid
-        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, self.cells.offsets, g.lo, 1.0 / g.cell, g.dims,
-                      self.params, s.acc, s.drho)
+        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, self.cells.offsets, self._grid_args, self.params,
+                      s.acc, s.drho)
 
     def _maxima_after_kick(self, dt: float) -> tuple[float, float]:
         s = self.state

@@ -30,7 +30,7 @@ import numba as nb
 
 from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc
-from .neighbours import cell_coord
+from .neighbours import axis_cell, cell_of, x_segment, x_segments
 
 ARTIFICIAL = 0
 LAMINAR = 1
@@ -55,7 +55,7 @@ class PairParams(NamedTuple):
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, offsets, lo, inv_cell, dims, prm, acc, drho):
+def compute_rates(pos, vel, rho, mass, p, fluid, offsets, g, prm, acc, drho):
     """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``)."""
     h = prm.h
     supp2 = 4.0 * h * h
@@ -64,65 +64,70 @@ def compute_rates(pos, vel, rho, mass, p, fluid, offsets, lo, inv_cell, dims, pr
     kid = prm.kernel
     diff_coef = 2.0 * prm.delta * h * prm.c0
     hyd = prm.rho0 / (prm.c0 * prm.c0)
+    nxs = x_segments(g)
     for i in nb.prange(pos.shape[0]):
         xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
         ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
         rhoi = rho[i]
         pi = p[i]
         fi = fluid[i]
-        cx = cell_coord(xi, lo[0], inv_cell, dims[0])
-        cy = cell_coord(yi, lo[1], inv_cell, dims[1])
-        cz = cell_coord(zi, lo[2], inv_cell, dims[2])
-        x0 = max(cx - 1, 0)
-        x1 = min(cx + 1, dims[0] - 1)
+        cx, cy, cz = cell_of(xi, yi, zi, g)
         ax = 0.0
         ay = 0.0
         az = 0.0
         cont = 0.0
         diff = 0.0
-        for z in range(max(cz - 1, 0), min(cz + 1, dims[2] - 1) + 1):
-            for y in range(max(cy - 1, 0), min(cy + 1, dims[1] - 1) + 1):
-                row = dims[0] * (y + dims[1] * z)
-                for j in range(offsets[x0 + row], offsets[x1 + row + 1]):
-                    fj = fluid[j]
-                    if fi == 0 and fj == 0:
-                        continue
-                    dx = xi - pos[j, 0]
-                    dy = yi - pos[j, 1]
-                    dz = zi - pos[j, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 >= supp2 or j == i:
-                        continue
-                    r = math.sqrt(r2)
-                    f = kernel_f(kid, r, h, dim)
-                    du = ui - vel[j, 0]
-                    dv = vi - vel[j, 1]
-                    dw = wi - vel[j, 2]
-                    vdotr = du * dx + dv * dy + dw * dz
-                    rhoj = rho[j]
-                    mj = mass[j]
-                    vj = mj / rhoj
-                    cont += vj * vdotr * f
-                    if fi == 1 and fj == 1 and diff_coef > 0.0:
-                        drh = -hyd * (prm.gx * dx + prm.gy * dy + prm.gz * dz)
-                        diff -= ((rhoj - rhoi) - drh) * f * vj
-                    coef = (pi + p[j]) / (rhoi * rhoj)
-                    if prm.viscosity == ARTIFICIAL:
-                        if vdotr < 0.0:
-                            mu_ij = h * vdotr / (r2 + eta2)
-                            coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
-                    else:
-                        if kid == MULLER:
-                            lam = -prm.mu * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+        for oz in range(-1, 2):
+            z, sz, okz = axis_cell(cz + oz, 2, g)
+            if not okz:
+                continue
+            for oy in range(-1, 2):
+                y, sy, oky = axis_cell(cy + oy, 1, g)
+                if not oky:
+                    continue
+                row = g.dims[0] * (y + g.dims[1] * z)
+                for seg in range(nxs):
+                    j0, j1, sx = x_segment(seg, cx, row, offsets, g)
+                    for j in range(j0, j1):
+                        fj = fluid[j]
+                        if fi == 0 and fj == 0:
+                            continue
+                        dx = xi - pos[j, 0] - sx
+                        dy = yi - pos[j, 1] - sy
+                        dz = zi - pos[j, 2] - sz
+                        r2 = dx * dx + dy * dy + dz * dz
+                        if r2 >= supp2 or j == i:
+                            continue
+                        r = math.sqrt(r2)
+                        f = kernel_f(kid, r, h, dim)
+                        du = ui - vel[j, 0]
+                        dv = vi - vel[j, 1]
+                        dw = wi - vel[j, 2]
+                        vdotr = du * dx + dv * dy + dw * dz
+                        rhoj = rho[j]
+                        mj = mass[j]
+                        vj = mj / rhoj
+                        cont += vj * vdotr * f
+                        if fi == 1 and fj == 1 and diff_coef > 0.0:
+                            drh = -hyd * (prm.gx * dx + prm.gy * dy + prm.gz * dz)
+                            diff -= ((rhoj - rhoi) - drh) * f * vj
+                        coef = (pi + p[j]) / (rhoi * rhoj)
+                        if prm.viscosity == ARTIFICIAL:
+                            if vdotr < 0.0:
+                                mu_ij = h * vdotr / (r2 + eta2)
+                                coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
                         else:
-                            lam = 2.0 * prm.mu / (rhoi * rhoj) * f * r2 / (r2 + eta2)
-                        ax += mj * lam * du
-                        ay += mj * lam * dv
-                        az += mj * lam * dw
-                    s = mj * coef * f
-                    ax -= s * dx
-                    ay -= s * dy
-                    az -= s * dz
+                            if kid == MULLER:
+                                lam = -prm.mu * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+                            else:
+                                lam = 2.0 * prm.mu / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                            ax += mj * lam * du
+                            ay += mj * lam * dv
+                            az += mj * lam * dw
+                        s = mj * coef * f
+                        ax -= s * dx
+                        ay -= s * dy
+                        az -= s * dz
         drho[i] = rhoi * cont + diff_coef * diff
         if fi == 1:
             acc[i, 0] = ax + prm.gx
