@@ -11,6 +11,8 @@ import numpy as np
 
 FLUID = 1
 BOUNDARY = 0
+WALLS = -1  # body id of the tank's walls
+LID = -2  # body id of the tank's lid
 
 
 @dataclass(slots=True)
@@ -25,7 +27,7 @@ class Particles:
     p     (N,)   float64, Pa
     mass  (N,)   float64, kg (per unit length in 2-D: kg/m)
     fluid (N,)   uint8, 1 fluid, 0 boundary
-    body  (N,)   int32, fluid: block index; boundary: -1 tank walls, k >= 0 obstacle k
+    body  (N,)   int32, fluid: block index; boundary: -1 tank walls, -2 lid, k >= 0 obstacle k (then the FEM bodies)
     pid   (N,)   int64, stable particle id
     """
 

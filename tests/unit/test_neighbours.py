@@ -43,3 +43,21 @@ def test_particles_on_cell_edges(dim):
     grid = Grid.covering(np.zeros(dim), np.ones(dim), cell, dim)
     # radius just below the cell so that no pair sits at exactly the radius (a tie decided by round-off)
     assert check_against_kdtree(pos, dim, 0.999 * cell, grid) > 0
+
+
+@pytest.mark.parametrize("dim, periodic", [(2, [True, False]), (3, [True, True, False]), (3, [False, True, False])])
+def test_periodic_images_match_kdtree_boxsize(dim, periodic):
+    """With periodic axes the cell walk finds the images across the period (cKDTree with boxsize)."""
+    rng = np.random.default_rng(7)
+    n = 2000
+    radius = 0.11
+    pos = np.zeros((n, 3))
+    pos[:, :dim] = rng.uniform(0.0, 1.0, size=(n, dim))
+    grid = Grid.covering(np.zeros(dim), np.ones(dim), radius, dim, periodic)
+    start, index = neighbour_lists(pos, radius, grid)
+    # cKDTree wraps every axis with a box size; a huge box makes an axis effectively non-periodic
+    box = np.where(periodic, 1.0, 1e6)
+    tree = cKDTree(pos[:, :dim], boxsize=box)
+    ref = tree.query_ball_point(pos[:, :dim], r=radius * (1 - 1e-12))
+    for i, nb in enumerate(ref):
+        assert index[start[i]:start[i + 1]].tolist() == sorted(j for j in nb if j != i)

@@ -139,6 +139,17 @@ def check_geometry(case: Case) -> None:
     size = case.tank.size
     tol = 1e-9 * max(size)
     tank = " x ".join(f"[0, {s:g}]" for s in size)
+    per = case.tank.periodic or [False] * case.dim
+    if per[-1]:
+        raise CaseError(f"tank.periodic = {per}: the vertical axis cannot be periodic")
+    h = case.h_over_dx * dx
+    for k, (L, p) in enumerate(zip(size, per)):
+        if p and abs(L / dx - round(L / dx)) > 1e-6 * L / dx:
+            raise CaseError(f"tank.size[{k}] = {L}: a periodic length must be a multiple of dx = {dx:g}")
+        if p and L < 6 * h * (1 + 1e-9):
+            raise CaseError(f"tank.size[{k}] = {L}: a periodic length must be at least 6 h = {6 * h:g}")
+    if case.tank.lid_velocity is not None and not case.tank.lid:
+        raise CaseError("tank.lid_velocity: needs tank.lid = true")
     for k, s in enumerate(size):
         if s <= 0:
             raise CaseError(f"tank.size[{k}] = {s}: must be > 0")

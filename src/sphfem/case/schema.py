@@ -44,6 +44,11 @@ class Particles(Section):
 
 class Tank(Section):
     size: list[float] = _f(..., "inner size of the open-top tank: [length, height] in 2-D, [length, width, height] in 3-D", "m")
+    periodic: list[bool] | None = _f(
+        None, "per axis: periodic instead of walled (not the vertical axis); a periodic length must be a multiple "
+        "of dx and at least 6 h")
+    lid: bool = _f(False, "close the top with a wall like the floor (channels)")
+    lid_velocity: list[float] | None = _f(None, "velocity of the lid's particles (a moving wall, e.g. Couette flow)", "m/s")
 
 
 class FluidBlock(Section):
@@ -194,6 +199,10 @@ class Case(Section):
             if self.fluid and getattr(self, section) is None:
                 raise ValueError(f"{section}: missing section (needed with [[fluid]])")
         checks = [("tank.size", self.tank.size, d)] if self.tank is not None else []
+        if self.tank is not None:
+            for key in ("periodic", "lid_velocity"):
+                if getattr(self.tank, key) is not None:
+                    checks.append((f"tank.{key}", getattr(self.tank, key), d))
         for k, sol in enumerate(self.solid):
             m = sol.mesh
             if m.kind in ("rectangle", "box"):

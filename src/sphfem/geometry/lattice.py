@@ -34,32 +34,59 @@ def fluid_box(lo, hi, dx: float) -> np.ndarray:
     return grid_points(*axes)
 
 
-def tank_walls(size, dx: float, layers: int, stagger: bool) -> np.ndarray:
-    """Floor and side walls of the open-top tank [0, size], ``layers`` deep outside the inner faces."""
+def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
+    """n = round(length/dx) points tiling [0, length) periodically (cell centres, or cell edges when shifted)."""
+    n = max(1, int(round(length / dx)))
+    s = length / n
+    return s * (np.arange(n) + (0.0 if shifted else 0.5))
+
+
+def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces.
+
+    No walls are made normal to a ``periodic`` axis, and the floor spans exactly one period along it. With
+    ``lid`` the top is closed by a wall like the floor. Returns the points and a mask of the lid's points.
+    """
     dim = len(size)
+    per = list(periodic) if periodic is not None else [False] * dim
     t = layers * dx
     height = size[-1]
-    parts = []
+    parts, is_lid = [], []
+
+    def tangential(a, sh, pad):
+        if per[a]:
+            return periodic_points(size[a], dx, sh)
+        return axis_points(-pad, size[a] + pad, dx, sh)
+
     for k in range(layers):
         sh = stagger and k % 2 == 1
         off = (k + 0.5) * dx
-        # floor, under the side walls too
-        tang = [axis_points(-t, size[a] + t, dx, sh) for a in range(dim - 1)]
-        parts.append(grid_points(*tang, np.array([-off])))
+        # floor (and lid), under the side walls too
+        tang = [tangential(a, sh, t) for a in range(dim - 1)]
+        for z, top in ((-off, False), (height + off, True)):
+            if top and not lid:
+                continue
+            pts = grid_points(*tang, np.array([z]))
+            parts.append(pts)
+            is_lid.append(np.full(len(pts), top))
         # walls normal to x (full extent in y), then walls normal to y (3-D, between the x walls)
         up = axis_points(0.0, height, dx, sh)
         for a in range(dim - 1):
+            if per[a]:
+                continue
             for x in (-off, size[a] + off):
                 axes = []
                 for b in range(dim - 1):
                     if b == a:
                         axes.append(np.array([x]))
-                    elif b < a:
+                    elif b < a and not per[b]:
                         axes.append(axis_points(0.0, size[b], dx, sh))
                     else:
-                        axes.append(axis_points(-t, size[b] + t, dx, sh))
-                parts.append(grid_points(*axes, up))
-    return np.concatenate(parts)
+                        axes.append(tangential(b, sh, t))
+                pts = grid_points(*axes, up)
+                parts.append(pts)
+                is_lid.append(np.zeros(len(pts), dtype=bool))
+    return np.concatenate(parts), np.concatenate(is_lid)
 
 
 def box_shell(lo, hi, dx: float, layers: int) -> np.ndarray:

@@ -34,7 +34,7 @@ def _finite(x: float) -> bool:
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo, hi, rho_lo, rho_hi, flag):
+def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo, hi, periodic, rho_lo, rho_hi, flag):
     """First half kick, drift, density half kick and equation of state.
 
     ``rho`` becomes rho^{n+1/2}; ``p`` is the pressure of the predicted rho^{n+1/2} + dt/2 drho^n.
@@ -50,8 +50,10 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, dt, eid, rho0, c0, gamma, lo,
             f = KEEP
             for d in range(3):
                 vel[i, d] += half * acc[i, d]
-                pos[i, d] += dt * vel[i, d]
-                x = pos[i, d]
+                x = pos[i, d] + dt * vel[i, d]
+                if periodic[d] == 1:  # back into [lo, hi): the domain is one period
+                    x -= (hi[d] - lo[d]) * np.floor((x - lo[d]) / (hi[d] - lo[d]))
+                pos[i, d] = x
                 if not (x >= lo[d] and x <= hi[d]):
                     f = OUT_OF_DOMAIN
             # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True

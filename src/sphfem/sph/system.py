@@ -18,7 +18,7 @@ from ..coupling.surface import seed
 from ..errors import Unstable
 from ..geometry.lattice import box_shell, fluid_box, remove_inside, surface_height, tank_walls
 from ..io.probes import ProbeSet
-from ..state import BOUNDARY, FLUID, Particles
+from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .eos import EOS, density_at_pressure, pressures
 from .integrator import KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
 from .kernels import KERNELS
@@ -38,6 +38,7 @@ class Derived:
     h_max: float
     domain_lo: np.ndarray  # (3,)
     domain_hi: np.ndarray  # (3,)
+    periodic: np.ndarray  # (3,) uint8
 
 
 def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tuple[Particles, Derived]:
@@ -60,9 +61,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     xf = np.concatenate(fluid_parts)
-    walls = tank_walls(size, dx, layers, case.stagger)
+    periodic = case.tank.periodic or [False] * dim
+    walls, lid = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
     bound_parts = [walls]
-    bound_body = [np.full(walls.shape[0], -1, dtype=np.int32)]
+    bound_body = [np.where(lid, LID, WALLS).astype(np.int32)]
     for k, (lo, hi) in enumerate(obstacles):
         pts = box_shell(lo, hi, dx, layers)
         bound_parts.append(pts)
@@ -75,6 +77,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     g = np.zeros(3)
     g[:dim] = case.gravity
     gmag = float(np.linalg.norm(g))
+    g_down = max(0.0, -float(g[dim - 1]))  # the vertical component makes the hydrostatic initial pressure
     h_max = max(b.max[-1] for b in case.fluid)
     c0 = ph.c0 if ph.c0 is not None else ph.c0_factor * math.sqrt(max(gmag, 1e-12) * h_max)
 
@@ -84,7 +87,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     def hydrostatic(points: np.ndarray, margin: float) -> np.ndarray:
         top = surface_height(points, blocks, margin)
         depth = np.where(np.isfinite(top), top - points[:, -1], 0.0)
-        return density_at_pressure(eid, ph.rho0 * gmag * np.maximum(depth, 0.0), ph.rho0, c0, ph.gamma)
+        return density_at_pressure(eid, ph.rho0 * g_down * np.maximum(depth, 0.0), ph.rho0, c0, ph.gamma)
 
     rho_f = hydrostatic(xf, 0.0)
     rho_b = np.maximum(hydrostatic(xb, (layers + 0.5) * dx), ph.rho0)
@@ -107,14 +110,21 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         pid=np.arange(n, dtype=np.int64),
     )
     pressures(eid, state.rho, ph.rho0, c0, ph.gamma, state.p)
+    if case.tank.lid_velocity is not None:
+        state.vel[state.body == LID, :dim] = case.tank.lid_velocity
     h = case.h_over_dx * dx
     pad = (layers + 1) * dx + 2.0 * h
     lo = np.zeros(3)
     hi = np.zeros(3)
     lo[:dim] = -pad
     hi[:dim] = np.asarray(size) + pad
-    hi[dim - 1] = 1.5 * size[-1] + pad  # open top: room for splashes
-    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi)
+    hi[dim - 1] = (1.0 if case.tank.lid else 1.5) * size[-1] + pad  # open top: room for splashes
+    per = np.zeros(3, dtype=np.uint8)
+    per[:dim] = periodic
+    for a in range(dim):
+        if per[a]:
+            lo[a], hi[a] = 0.0, size[a]
+    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per)
 
 
 class FluidSystem:
@@ -141,10 +151,11 @@ class FluidSystem:
             mu=ph.nu * ph.rho0 if ph.viscosity == "laminar" else 0.0,
             delta=ph.delta if ph.density_diffusion else 0.0,
             gx=float(d.gravity[0]), gy=float(d.gravity[1]), gz=float(d.gravity[2]),
+            hx=0.0, hy=float(d.gravity[1]) if d.dim == 2 else 0.0, hz=float(d.gravity[2]) if d.dim == 3 else 0.0,
         )
         self._eos = EOS[ph.eos]
         self._nu = ph.nu if ph.viscosity == "laminar" else 0.0
-        self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim)
+        self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim, d.periodic[: d.dim])
         self.cells = CellList(self.grid)
         self._grid_args = self.grid.args
         self.n_chunks = max(1, 4 * nb.get_num_threads())
@@ -171,7 +182,7 @@ class FluidSystem:
                 c.locate(self._row_of_pid)
 
     def _rates(self) -> None:
-        s, g = self.state, self.grid
+        s = self.state
         compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, self.cells.offsets, self._grid_args, self.params,
                       s.acc, s.drho)
 
@@ -204,7 +215,8 @@ class FluidSystem:
         ph = self.case.physics
         flag = np.empty(s.n, dtype=np.uint8)
         kick_drift(s.pos, s.vel, s.acc, s.rho, s.drho, s.p, s.fluid, dt, self._eos, ph.rho0, d.c0, ph.gamma,
-                   d.domain_lo, d.domain_hi, ph.density_limits[0] * ph.rho0, ph.density_limits[1] * ph.rho0, flag)
+                   d.domain_lo, d.domain_hi, d.periodic, ph.density_limits[0] * ph.rho0, ph.density_limits[1] * ph.rho0,
+                   flag)
         if flag.any():
             self._remove_flagged(flag, t_new)
         self._sort()

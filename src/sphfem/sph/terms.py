@@ -52,7 +52,9 @@ class PairParams(NamedTuple):
     gx: float
     gy: float
     gz: float
-
+    hx: float  # the part of gravity that pressure balances at rest (its vertical component), for the
+    hy: float  # hydrostatic correction of the density diffusion; a horizontal body force (a channel flow
+    hz: float  # driven along a periodic axis) is balanced by friction, not by a pressure gradient
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, rho, mass, p, fluid, offsets, g, prm, acc, drho):
@@ -109,7 +111,7 @@ def compute_rates(pos, vel, rho, mass, p, fluid, offsets, g, prm, acc, drho):
                         vj = mj / rhoj
                         cont += vj * vdotr * f
                         if fi == 1 and fj == 1 and diff_coef > 0.0:
-                            drh = -hyd * (prm.gx * dx + prm.gy * dy + prm.gz * dz)
+                            drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
                             diff -= ((rhoj - rhoi) - drh) * f * vj
                         coef = (pi + p[j]) / (rhoi * rhoj)
                         if prm.viscosity == ARTIFICIAL:
