@@ -29,6 +29,7 @@ class Particles:
     fluid (N,)   uint8, 1 fluid, 0 boundary
     body  (N,)   int32, fluid: block index; boundary: -1 tank walls, -2 lid, k >= 0 obstacle k (then the FEM bodies)
     pid   (N,)   int64, stable particle id
+    face  (N,)   int32, tank-wall particles: the face they stand behind (geometry.lattice.tank_faces); else -1
     """
 
     pos: np.ndarray
@@ -41,6 +42,7 @@ class Particles:
     fluid: np.ndarray
     body: np.ndarray
     pid: np.ndarray
+    face: np.ndarray
 
     @property
     def n(self) -> int:

@@ -45,13 +45,14 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
     """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces.
 
     No walls are made normal to a ``periodic`` axis, and the floor spans exactly one period along it. With
-    ``lid`` the top is closed by a wall like the floor. Returns the points and a mask of the lid's points.
+    ``lid`` the top is closed by a wall like the floor. Returns the points and the face each belongs to
+    (see :func:`tank_faces`).
     """
     dim = len(size)
     per = list(periodic) if periodic is not None else [False] * dim
     t = layers * dx
     height = size[-1]
-    parts, is_lid = [], []
+    parts, faces = [], []
 
     def tangential(a, sh, pad):
         if per[a]:
@@ -63,18 +64,18 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
         off = (k + 0.5) * dx
         # floor (and lid), under the side walls too
         tang = [tangential(a, sh, t) for a in range(dim - 1)]
-        for z, top in ((-off, False), (height + off, True)):
-            if top and not lid:
+        for z, face in ((-off, FLOOR), (height + off, LID_FACE)):
+            if face == LID_FACE and not lid:
                 continue
             pts = grid_points(*tang, np.array([z]))
             parts.append(pts)
-            is_lid.append(np.full(len(pts), top))
+            faces.append(np.full(len(pts), face, dtype=np.int32))
         # walls normal to x (full extent in y), then walls normal to y (3-D, between the x walls)
         up = axis_points(0.0, height, dx, sh)
         for a in range(dim - 1):
             if per[a]:
                 continue
-            for x in (-off, size[a] + off):
+            for side, x in enumerate((-off, size[a] + off)):
                 axes = []
                 for b in range(dim - 1):
                     if b == a:
@@ -85,8 +86,26 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
                         axes.append(tangential(b, sh, t))
                 pts = grid_points(*axes, up)
                 parts.append(pts)
-                is_lid.append(np.zeros(len(pts), dtype=bool))
-    return np.concatenate(parts), np.concatenate(is_lid)
+                faces.append(np.full(len(pts), 2 + 2 * a + side, dtype=np.int32))
+    return np.concatenate(parts), np.concatenate(faces)
+
+
+FLOOR = 0
+LID_FACE = 1
+
+
+def tank_faces(size) -> np.ndarray:
+    """Planes of the tank's inner faces, (n_faces, 4): unit normal n (into the fluid, 3 components) and offset c,
+    the fluid side being n . x > c. Face 0 floor, 1 lid, then 2 + 2a and 3 + 2a the walls at x_a = 0 and x_a = L_a.
+    """
+    dim = len(size)
+    out = np.zeros((2 + 2 * (dim - 1), 4))
+    out[FLOOR, dim - 1] = 1.0
+    out[LID_FACE, dim - 1], out[LID_FACE, 3] = -1.0, -size[-1]
+    for a in range(dim - 1):
+        out[2 + 2 * a, a] = 1.0
+        out[3 + 2 * a, a], out[3 + 2 * a, 3] = -1.0, -size[a]
+    return out
 
 
 def box_shell(lo, hi, dx: float, layers: int) -> np.ndarray:
@@ -119,4 +138,4 @@ def surface_height(points: np.ndarray, blocks, margin: float) -> np.ndarray:
     return top
 
 
-__all__ = ["fluid_box", "tank_walls", "box_shell", "remove_inside", "surface_height"]
+__all__ = ["fluid_box", "tank_walls", "tank_faces", "box_shell", "remove_inside", "surface_height"]

@@ -16,7 +16,7 @@ from ..case.schema import Case
 from ..coupling.stepping import Coupling
 from ..coupling.surface import seed
 from ..errors import Unstable
-from ..geometry.lattice import box_shell, fluid_box, remove_inside, surface_height, tank_walls
+from ..geometry.lattice import LID_FACE, box_shell, fluid_box, remove_inside, surface_height, tank_faces, tank_walls
 from ..io.probes import ProbeSet
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .eos import EOS, density_at_pressure, pressures
@@ -62,9 +62,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     xf = np.concatenate(fluid_parts)
     periodic = case.tank.periodic or [False] * dim
-    walls, lid = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
+    walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
     bound_parts = [walls]
-    bound_body = [np.where(lid, LID, WALLS).astype(np.int32)]
+    bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     for k, (lo, hi) in enumerate(obstacles):
         pts = box_shell(lo, hi, dx, layers)
         bound_parts.append(pts)
@@ -93,6 +93,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     rho_b = np.maximum(hydrostatic(xb, (layers + 0.5) * dx), ph.rho0)
 
     n = xf.shape[0] + xb.shape[0]
+    n_b = xb.shape[0]
     pos = np.zeros((n, 3))
     pos[:, :dim] = np.concatenate([xf, xb])
     rho = np.concatenate([rho_f, rho_b])
@@ -108,6 +109,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         fluid=fluid,
         body=np.concatenate(fluid_body + bound_body),
         pid=np.arange(n, dtype=np.int64),
+        # tank walls come first among the boundary particles
+        face=np.concatenate([np.full(xf.shape[0], -1, np.int32), wall_face, np.full(n_b - len(walls), -1, np.int32)]),
     )
     pressures(eid, state.rho, ph.rho0, c0, ph.gamma, state.p)
     if case.tank.lid_velocity is not None:
@@ -158,6 +161,7 @@ class FluidSystem:
         self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim, d.periodic[: d.dim])
         self.cells = CellList(self.grid)
         self._grid_args = self.grid.args
+        self._faces = tank_faces(case.tank.size)
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
@@ -183,8 +187,8 @@ class FluidSystem:
 
     def _rates(self) -> None:
         s = self.state
-        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, self.cells.offsets, self._grid_args, self.params,
-                      s.acc, s.drho)
+        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.face, self._faces, self.cells.offsets,
+                      self._grid_args, self.params, s.acc, s.drho)
 
     def _maxima_after_kick(self, dt: float) -> tuple[float, float]:
         s = self.state

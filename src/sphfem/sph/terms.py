@@ -11,6 +11,9 @@ One gather pass over the cell-sorted particles computes, for every particle i,
 * viscosity: Monaghan (1992) artificial viscosity Pi_ij = -alpha c0 h (v_ij.x_ij)/(|x_ij|^2 + 0.01 h^2)/rho_ij
   for approaching pairs; or laminar viscosity of Morris, Fox & Zhu (1997)
   a_i += sum_j m_j (mu_i + mu_j)/(rho_i rho_j) (x_ij . grad_i W_ij)/(|x_ij|^2 + 0.01 h^2) v_ij,
+  with their no-slip treatment of the tank walls: for a fluid-wall pair v_ij = beta (v_i - v_wall),
+  beta = 1 + d_wall / max(d_fluid, h/4), the distances to the wall face (Morris caps beta at 1.5; with
+  h = 2 dx the wall layers reach 2.5 dx deep and the cap leaves the channel 7 % fast) (obstacles: beta = 1),
   or, with the ``muller`` kernel, Müller et al. (2003) as in Ren & Shu (2020):
   a_i += mu/rho_i sum_j m_j (v_j - v_i)/rho_j lap W_visc(r)
 * gravity for fluid particles.
@@ -34,6 +37,7 @@ from .neighbours import axis_cell, cell_of, x_segment, x_segments
 
 ARTIFICIAL = 0
 LAMINAR = 1
+D_FLOOR = 0.25  # d_fluid >= D_FLOOR h in beta (a fluid particle rarely comes closer than dx/2)
 VISCOSITY: dict[str, int] = {"artificial": ARTIFICIAL, "laminar": LAMINAR}
 
 
@@ -57,8 +61,12 @@ class PairParams(NamedTuple):
     hz: float  # driven along a periodic axis) is balanced by friction, not by a pressure gradient
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, offsets, g, prm, acc, drho):
-    """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``)."""
+def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, offsets, g, prm, acc, drho):
+    """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``).
+
+    ``face`` (N,) and ``faces`` (n_faces, 4): the tank face each wall particle stands behind, for the no-slip
+    velocity extrapolation of the laminar viscous term (Morris et al. 1997).
+    """
     h = prm.h
     supp2 = 4.0 * h * h
     eta2 = 0.01 * h * h
@@ -119,6 +127,19 @@ def compute_rates(pos, vel, rho, mass, p, fluid, offsets, g, prm, acc, drho):
                                 mu_ij = h * vdotr / (r2 + eta2)
                                 coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
                         else:
+                            # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
+                            # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
+                            k = face[j] if fj == 0 else face[i]
+                            if fi != fj and k >= 0:
+                                n0, n1, n2, c = faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3]
+                                # signed distances to the face; j's position is its periodic image (shifted)
+                                ni = n0 * xi + n1 * yi + n2 * zi - c
+                                nj = n0 * (pos[j, 0] + sx) + n1 * (pos[j, 1] + sy) + n2 * (pos[j, 2] + sz) - c
+                                d_f, d_w = (ni, -nj) if fj == 0 else (nj, -ni)
+                                beta = 1.0 + d_w / max(d_f, D_FLOOR * h)
+                                du *= beta
+                                dv *= beta
+                                dw *= beta
                             if kid == MULLER:
                                 lam = -prm.mu * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
                             else:
