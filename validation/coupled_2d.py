@@ -20,7 +20,6 @@ Writes validation/results/<name>.png and <name>.json.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -28,25 +27,18 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
 
 HERE = Path(__file__).parent
-RESULTS = HERE / "results"
 
 
 def run(case_name: str, overrides: list[str], out: str):
     case = load_case(HERE.parent / "cases" / case_name, overrides)
     summary = Simulation(case, out).run(progress=True)
     return summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
-
-
-def save(name: str, fig, metrics: dict) -> None:
-    RESULTS.mkdir(exist_ok=True)
-    fig.savefig(RESULTS / f"{name}.png", dpi=120)
-    (RESULTS / f"{name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(json.dumps(metrics, indent=2))
 
 
 def hydrostatic_plate(args) -> None:

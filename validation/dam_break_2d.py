@@ -10,7 +10,6 @@ data points in the run, and the late front speed against Ritter's 2 sqrt(g H)).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
@@ -69,11 +69,7 @@ def main() -> None:
            title="2-D dam break, surge front")
     ax.grid(alpha=0.3)
     ax.legend()
-    res = HERE / "results"
-    res.mkdir(exist_ok=True)
-    fig.savefig(res / "dam_break_2d.png", dpi=150)
-    (res / "dam_break_2d.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(json.dumps(metrics, indent=2))
+    save("dam_break_2d", fig, metrics, dpi=150)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ validation/results/paper_elastic_3d.png and paper_elastic_3d.json.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
@@ -51,11 +51,7 @@ def main() -> None:
     for ax in axes:
         ax.axvline(0.34, color="tab:red", ls=":", lw=1)
         ax.grid(alpha=0.3)
-    res = HERE / "results"
-    res.mkdir(exist_ok=True)
-    fig.savefig(res / "paper_elastic_3d.png", dpi=110)
-    (res / "paper_elastic_3d.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(json.dumps(metrics, indent=2))
+    save("paper_elastic_3d", fig, metrics, dpi=110)
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
@@ -92,11 +93,7 @@ def main() -> None:
         ax.grid(alpha=0.3)
     axes[0, 0].legend()
     fig.suptitle("SPHERIC Test 2 (Kleefsman et al. 2005)")
-    res = HERE / "results"
-    res.mkdir(exist_ok=True)
-    fig.savefig(res / "spheric_test2.png", dpi=110)
-    (res / "spheric_test2.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(json.dumps(metrics, indent=2))
+    save("spheric_test2", fig, metrics, dpi=110)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ Writes validation/results/turek_hron_csm3.png and turek_hron_csm3.json.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -18,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
@@ -77,11 +77,7 @@ def main() -> None:
     axes[0].legend(loc="lower left")
     axes[1].set(xlabel="t (s)", xlim=(0, args.end))
     fig.suptitle("Turek-Hron CSM3: displacement of point A")
-    res = HERE / "results"
-    res.mkdir(exist_ok=True)
-    fig.savefig(res / "turek_hron_csm3.png", dpi=120)
-    (res / "turek_hron_csm3.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    print(json.dumps(metrics, indent=2))
+    save("turek_hron_csm3", fig, metrics, dpi=120)
 
 
 if __name__ == "__main__":
