@@ -30,6 +30,8 @@ class Particles:
     body  (N,)   int32, fluid: block index; boundary: -1 tank walls, -2 lid, k >= 0 obstacle k (then the FEM bodies)
     pid   (N,)   int64, stable particle id
     face  (N,)   int32, tank-wall particles: the face they stand behind (geometry.lattice.tank_faces); else -1
+    mu    (N,)   float64, Pa s, dynamic viscosity (laminar; from the rheology for fluid particles)
+    gdot  (N,)   float64, 1/s, shear rate of the last rate evaluation
     """
 
     pos: np.ndarray
@@ -43,6 +45,8 @@ class Particles:
     body: np.ndarray
     pid: np.ndarray
     face: np.ndarray
+    mu: np.ndarray
+    gdot: np.ndarray
 
     @property
     def n(self) -> int:

@@ -189,7 +189,9 @@ def check_geometry(case: Case) -> None:
     lo, hi = case.physics.density_limits
     if not 0 < lo < 1 < hi:
         raise CaseError(f"physics.density_limits = {[lo, hi]}: needs 0 < lo < 1 < hi (fractions of rho0)")
-    if case.physics.viscosity == "laminar" and case.physics.nu <= 0:
+    if case.physics.rheology != "newtonian" and case.physics.viscosity != "laminar":
+        raise CaseError(f"physics.rheology = {case.physics.rheology!r}: needs physics.viscosity = 'laminar'")
+    if case.physics.viscosity == "laminar" and case.physics.nu <= 0 and case.physics.rheology in ("newtonian", "bingham"):
         raise CaseError(f"physics.nu = {case.physics.nu}: must be > 0 with viscosity = 'laminar'")
 
 

@@ -76,7 +76,14 @@ class Physics(Section):
     kernel: Literal["wendland_c2", "cubic_spline", "muller"] = _f("wendland_c2", "smoothing kernel")
     viscosity: Literal["artificial", "laminar"] = _f("artificial", "viscosity model")
     alpha: float = _f(0.01, "artificial viscosity coefficient (Monaghan 1992)", "", ge=0.0)
-    nu: float = _f(1.0e-6, "kinematic viscosity for 'laminar'", "m^2/s", ge=0.0)
+    nu: float = _f(1.0e-6, "kinematic viscosity for 'laminar' (for 'bingham': the plastic viscosity / rho0)", "m^2/s", ge=0.0)
+    rheology: Literal["newtonian", "power_law", "bingham", "herschel_bulkley"] = _f(
+        "newtonian", "viscosity law for 'laminar' (sph/rheology.py): the effective viscosity from each particle's shear rate")
+    K: float = _f(0.0, "power_law, herschel_bulkley: consistency", "Pa s^n", ge=0.0)
+    n: float = _f(1.0, "power_law, herschel_bulkley: flow index", "", gt=0.0)
+    tau_y: float = _f(0.0, "bingham, herschel_bulkley: yield stress", "Pa", ge=0.0)
+    m: float = _f(1000.0, "bingham, herschel_bulkley: Papanastasiou regularisation exponent", "s", gt=0.0)
+    mu_max: float | None = _f(None, "cap on the effective viscosity (none by default)", "Pa s", gt=0.0)
     density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
     delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)
     density_limits: list[float] = _f(

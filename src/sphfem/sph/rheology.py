@@ -14,8 +14,8 @@ herschel_bulkley
 The regularised yield term tends to tau_y m as gamma_dot -> 0 and is evaluated there by its series, so a fluid
 at rest gets the finite viscosity tau_y m (+ mu_p), not a division by zero.
 
-Status: the laws and their tests are in place; wiring them into the pair pass (strain-rate tensor per
-particle) is part of issue 4 and not done yet.
+Each step the pair pass measures every fluid particle's shear rate sqrt(2 D:D) (:mod:`sphfem.sph.terms`) and
+:func:`update_viscosity` sets its viscosity for the next step from the case's law (``physics.rheology``).
 """
 
 from __future__ import annotations
@@ -54,3 +54,16 @@ def effective_viscosity(law: int, gd: float, mu0: float, K: float, n: float, tau
     else:
         mu = K * max(gd, 1e-12) ** (n - 1.0) + _yield_term(tau_y, m, gd)
     return mu if mu < mu_max else mu_max
+
+
+@nb.njit(cache=True, parallel=True)
+def update_viscosity(gdot, fluid, law, mu0, K, n, tau_y, m, mu_max, mu):
+    """mu[i] = mu(gdot[i]) for fluid particles; returns the largest (for the viscous time step)."""
+    for i in nb.prange(gdot.shape[0]):
+        if fluid[i] == 1:
+            mu[i] = effective_viscosity(law, gdot[i], mu0, K, n, tau_y, m, mu_max)
+    top = 0.0
+    for i in range(gdot.shape[0]):
+        if fluid[i] == 1 and mu[i] > top:
+            top = mu[i]
+    return top

@@ -23,6 +23,7 @@ from .eos import EOS, density_at_pressure, pressures
 from .integrator import KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
 from .kernels import KERNELS
 from .neighbours import CellList, Grid
+from .rheology import RHEOLOGY, update_viscosity
 from .terms import VISCOSITY, PairParams, compute_rates
 
 
@@ -111,6 +112,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         pid=np.arange(n, dtype=np.int64),
         # tank walls come first among the boundary particles
         face=np.concatenate([np.full(xf.shape[0], -1, np.int32), wall_face, np.full(n_b - len(walls), -1, np.int32)]),
+        mu=np.full(n, ph.nu * ph.rho0 if ph.viscosity == "laminar" else 0.0),
+        gdot=np.zeros(n),
     )
     pressures(eid, state.rho, ph.rho0, c0, ph.gamma, state.p)
     if case.tank.lid_velocity is not None:
@@ -151,13 +154,16 @@ class FluidSystem:
         self.params = PairParams(
             dim=d.dim, kernel=KERNELS[ph.kernel], h=d.h, c0=d.c0, rho0=ph.rho0,
             viscosity=VISCOSITY[ph.viscosity], alpha=ph.alpha,
-            mu=ph.nu * ph.rho0 if ph.viscosity == "laminar" else 0.0,
             delta=ph.delta if ph.density_diffusion else 0.0,
             gx=float(d.gravity[0]), gy=float(d.gravity[1]), gz=float(d.gravity[2]),
             hx=0.0, hy=float(d.gravity[1]) if d.dim == 2 else 0.0, hz=float(d.gravity[2]) if d.dim == 3 else 0.0,
         )
         self._eos = EOS[ph.eos]
         self._nu = ph.nu if ph.viscosity == "laminar" else 0.0
+        self._rheology = None
+        if ph.viscosity == "laminar" and ph.rheology != "newtonian":
+            self._rheology = (RHEOLOGY[ph.rheology], ph.nu * ph.rho0, ph.K, ph.n, ph.tau_y, ph.m,
+                              ph.mu_max if ph.mu_max is not None else 1e300)
         self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim, d.periodic[: d.dim])
         self.cells = CellList(self.grid)
         self._grid_args = self.grid.args
@@ -187,8 +193,11 @@ class FluidSystem:
 
     def _rates(self) -> None:
         s = self.state
-        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.face, self._faces, self.cells.offsets,
-                      self._grid_args, self.params, s.acc, s.drho)
+        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.face, self._faces, s.mu, self.cells.offsets,
+                      self._grid_args, self.params, s.acc, s.drho, s.gdot)
+        if self._rheology is not None:
+            law, mu0, K, n, tau_y, m, mu_max = self._rheology
+            self._nu = update_viscosity(s.gdot, s.fluid, law, mu0, K, n, tau_y, m, mu_max, s.mu) / self.case.physics.rho0
 
     def _maxima_after_kick(self, dt: float) -> tuple[float, float]:
         s = self.state

@@ -15,7 +15,8 @@ One gather pass over the cell-sorted particles computes, for every particle i,
   beta = 1 + d_wall / max(d_fluid, h/4), the distances to the wall face (Morris caps beta at 1.5; with
   h = 2 dx the wall layers reach 2.5 dx deep and the cap leaves the channel 7 % fast) (obstacles: beta = 1),
   or, with the ``muller`` kernel, Müller et al. (2003) as in Ren & Shu (2020):
-  a_i += mu/rho_i sum_j m_j (v_j - v_i)/rho_j lap W_visc(r)
+  a_i += mu/rho_i sum_j m_j (v_j - v_i)/rho_j lap W_visc(r);
+  mu is each particle's own (generalised Newtonian rheology, :mod:`sphfem.sph.rheology`)
 * gravity for fluid particles.
 
 Dynamic boundary particles (Crespo et al. 2007) take part: their density follows the continuity equation
@@ -51,7 +52,6 @@ class PairParams(NamedTuple):
     rho0: float
     viscosity: int
     alpha: float
-    mu: float  # dynamic viscosity, Pa s (laminar)
     delta: float  # 0 switches density diffusion off
     gx: float
     gy: float
@@ -61,11 +61,13 @@ class PairParams(NamedTuple):
     hz: float  # driven along a periodic axis) is balanced by friction, not by a pressure gradient
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, offsets, g, prm, acc, drho):
+def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, mu, offsets, g, prm, acc, drho, gdot):
     """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``).
 
     ``face`` (N,) and ``faces`` (n_faces, 4): the tank face each wall particle stands behind, for the no-slip
-    velocity extrapolation of the laminar viscous term (Morris et al. 1997).
+    velocity extrapolation of the laminar viscous term (Morris et al. 1997). ``mu`` (N,) Pa s: each fluid
+    particle's dynamic viscosity (laminar); ``gdot`` (N,) 1/s receives its shear rate sqrt(2 D:D), from the SPH
+    velocity gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
     """
     h = prm.h
     supp2 = 4.0 * h * h
@@ -87,6 +89,16 @@ def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, offsets, g, prm, a
         az = 0.0
         cont = 0.0
         diff = 0.0
+        l00 = 0.0
+        l01 = 0.0
+        l02 = 0.0
+        l10 = 0.0
+        l11 = 0.0
+        l12 = 0.0
+        l20 = 0.0
+        l21 = 0.0
+        l22 = 0.0
+        mui = mu[i]
         for oz in range(-1, 2):
             z, sz, okz = axis_cell(cz + oz, 2, g)
             if not okz:
@@ -140,10 +152,23 @@ def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, offsets, g, prm, a
                                 du *= beta
                                 dv *= beta
                                 dw *= beta
+                            # wall particles take the fluid particle's viscosity
+                            mu_sum = (mui + (mu[j] if fj == 1 else mui)) if fi == 1 else 2.0 * mu[j]
                             if kid == MULLER:
-                                lam = -prm.mu * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+                                lam = -0.5 * mu_sum * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
                             else:
-                                lam = 2.0 * prm.mu / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                                lam = mu_sum / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                            # velocity gradient (v_j - v_i) (x) grad_i W: du is v_i - v_j, grad_i W = f (dx, dy, dz)
+                            w = -vj * f
+                            l00 += w * du * dx
+                            l01 += w * du * dy
+                            l02 += w * du * dz
+                            l10 += w * dv * dx
+                            l11 += w * dv * dy
+                            l12 += w * dv * dz
+                            l20 += w * dw * dx
+                            l21 += w * dw * dy
+                            l22 += w * dw * dz
                             ax += mj * lam * du
                             ay += mj * lam * dv
                             az += mj * lam * dw
@@ -152,6 +177,11 @@ def compute_rates(pos, vel, rho, mass, p, fluid, face, faces, offsets, g, prm, a
                         ay -= s * dy
                         az -= s * dz
         drho[i] = rhoi * cont + diff_coef * diff
+        # shear rate sqrt(2 D:D), D = sym(grad v)
+        d01 = 0.5 * (l01 + l10)
+        d02 = 0.5 * (l02 + l20)
+        d12 = 0.5 * (l12 + l21)
+        gdot[i] = math.sqrt(2.0 * (l00 * l00 + l11 * l11 + l22 * l22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12)))
         if fi == 1:
             acc[i, 0] = ax + prm.gx
             acc[i, 1] = ay + prm.gy
