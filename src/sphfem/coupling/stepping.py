@@ -42,11 +42,6 @@ class Coupling:
         a = self.attachment
         spread(a.nodes, a.weights, self._f, self._ident, self.body.f_coupling)
 
-    def fluid_force(self, state) -> np.ndarray:
-        """Total fluid force on the body's boundary particles (dim,)."""
-        r = self.rows
-        return (state.mass[r, None] * state.acc[r]).sum(axis=0)[: self.body.dim]
-
     def move_particles(self, state, dt: float) -> None:
         """Boundary particles to the body's current surface; velocity (x_new - x_old) / dt."""
         a = self.attachment

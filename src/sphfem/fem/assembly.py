@@ -111,11 +111,14 @@ def scatter(cells, fe, out):
 
 
 @nb.njit(cache=True, parallel=True)
-def deformation_gradients(cells, dndx, u, out):
-    """F at every quadrature point: out (ne, nq, dim, dim)."""
+def quadrature_stresses(cells, dndx, u, mat, lam, mu, F, P):
+    """F and the first Piola-Kirchhoff stress P at every quadrature point: (ne, nq, dim, dim) each."""
+    dim = dndx.shape[3]
     for e in nb.prange(dndx.shape[0]):
+        work = np.empty((dim, dim))
         for q in range(dndx.shape[1]):
-            _gradient(e, q, cells, dndx, u, out[e, q])
+            _gradient(e, q, cells, dndx, u, F[e, q])
+            stress(mat, F[e, q], lam, mu, dim, P[e, q], work)
 
 
 @nb.njit(cache=True)
@@ -255,40 +258,54 @@ PARALLEL_ELEMENTS = 20000
 
 
 @nb.njit(cache=True)
+def accelerations(u, v, a, mass, f_ext, free, cells, dndx, wdet, mat, lam, mu, alpha, beta, fe, fint, kv, jmin):
+    """a = M^-1 (f_ext - f_int(u) - alpha M v - beta K v) on free dofs (``free`` 1, held 0); fint = f_int(u).
+
+    Returns the smallest det F of u (<= 0: an element inverted).
+    """
+    n, dim = u.shape
+    # a parallel region per call costs more than a small mesh's whole pass: thread only big meshes
+    big = cells.shape[0] >= PARALLEL_ELEMENTS
+    if big:
+        element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+    else:
+        element_forces_serial(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+    scatter(cells, fe, fint)
+    jm = jmin.min()  # before the K v pass below overwrites jmin
+    if beta > 0.0:
+        if big:
+            element_forces(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
+        else:
+            element_forces_serial(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
+        scatter(cells, fe, kv)
+    for i in range(n):
+        for d in range(dim):
+            f = f_ext[i, d] - fint[i, d] - alpha * mass[i] * v[i, d]
+            if beta > 0.0:
+                f -= beta * kv[i, d]
+            a[i, d] = f / mass[i] * free[i, d]
+    return jm
+
+
+@nb.njit(cache=True)
 def central_difference(n_steps, dt, u, v, a, mass, f_ext, free, cells, dndx, wdet, mat, lam, mu, alpha, beta,
                        fe, fint, kv, jmin):
     """``n_steps`` explicit central-difference (kick-drift-kick) steps of one body, all in compiled code.
 
-    a = M^-1 (f_ext - f_int(u) - alpha M v - beta K v) on free dofs (``free`` 1, held 0). Returns the smallest
-    det F met (<= 0: an element inverted, and the loop stops there).
+    Accelerations from :func:`accelerations`. Returns the smallest det F met (<= 0: an element inverted, and the
+    loop stops there).
     """
     n, dim = u.shape
     jm = 1e300
-    # a parallel region per sub-step costs more than a small mesh's whole pass: thread only big meshes
-    big = cells.shape[0] >= PARALLEL_ELEMENTS
     for _ in range(n_steps):
         for i in range(n):
             for d in range(dim):
                 v[i, d] += 0.5 * dt * a[i, d]
                 u[i, d] += dt * v[i, d] * free[i, d]
-        if big:
-            element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
-        else:
-            element_forces_serial(cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
-        scatter(cells, fe, fint)
-        if beta > 0.0:
-            if big:
-                element_forces(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
-            else:
-                element_forces_serial(cells, dndx, wdet, v, LINEAR, lam, mu, fe, jmin)
-            scatter(cells, fe, kv)
-        jm = min(jm, jmin.min())
+        jm = min(jm, accelerations(u, v, a, mass, f_ext, free, cells, dndx, wdet, mat, lam, mu, alpha, beta,
+                                   fe, fint, kv, jmin))
         for i in range(n):
             for d in range(dim):
-                f = f_ext[i, d] - fint[i, d] - alpha * mass[i] * v[i, d]
-                if beta > 0.0:
-                    f -= beta * kv[i, d]
-                a[i, d] = f / mass[i] * free[i, d]
                 v[i, d] += 0.5 * dt * a[i, d]
         if jm <= 0.0:
             break

@@ -16,17 +16,18 @@ from ..errors import Unstable
 from . import mesh as meshes
 from .assembly import (
     InternalForce,
+    accelerations,
     body_force,
     central_difference,
-    deformation_gradients,
     facet_traction,
     geometry,
     lumped_mass,
+    quadrature_stresses,
     stiffness,
     strain_energy,
 )
 from .dynamics import max_frequency, solve_static, stable_dt
-from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame, stress
+from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame
 
 
 def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
@@ -116,12 +117,12 @@ class SolidBody:
                 self.f_ext += facet_traction(mesh, chosen, ld.traction, ld.pressure or 0.0, t)
         self.alpha, self.beta = spec.damping
         self.static = spec.analysis == "static"
-        self.dt_element = stable_dt(mesh, self.lam, self.mu, spec.density)
+        dt_element = stable_dt(mesh, self.lam, self.mu, spec.density)
         if not self.static:
             # the element estimate can exceed the exact limit 2/omega_max (quadratic elements, nu -> 0.5):
             # bound it by omega_max from power iteration (which converges from below: 5 % margin)
             omega = 1.05 * max_frequency(self.force, self.mass, ~self.fixed)
-            dt = min(self.dt_element, 2.0 / omega)
+            dt = min(dt_element, 2.0 / omega)
             if self.beta > 0:  # stiffness damping lowers the stable step: dt <= 2/omega (sqrt(1+xi^2) - xi)
                 xi = 0.5 * self.beta * omega
                 dt = min(dt, 2.0 / omega * (np.sqrt(1 + xi * xi) - xi))
@@ -141,32 +142,28 @@ class SolidBody:
         tol = 1e-9 * max(1.0, float(np.ptp(p)))
         return np.all((p >= np.asarray(lo) - tol) & (p <= np.asarray(hi) + tol), axis=1)
 
-    def _accelerate(self) -> None:
-        self.force(self.u, self.f_int)
-        if np.min(self.force.jmin) <= 0.0:
+    def _system(self) -> tuple:
+        """The arguments after (u, v, a) of the compiled dynamics: mass, forces, held dofs, mesh, material."""
+        f = self.force
+        return (self.mass, self.f_ext + self.f_coupling, self._free, f.cells, self.geo.dndx, self.geo.wdet, self.mat,
+                self.lam, self.mu, self.alpha, self.beta, f.fe, self.f_int, self._kv, f.jmin)
+
+    def _check_inversion(self, jm: float, when: str) -> None:
+        if jm <= 0.0:
             e = int(np.argmin(self.force.jmin))
-            raise Unstable(f"solid {self.name!r}: element {e} inverted (det F = {self.force.jmin[e]:.3g})")
-        f = self.f_ext + self.f_coupling - self.f_int
-        if self.alpha > 0:
-            f -= self.alpha * self.mass[:, None] * self.v
-        if self.beta > 0:
-            self.force(self.v, self._kv, linear=True)
-            f -= self.beta * self._kv
-        self.a = f / self.mass[:, None]
-        self.a[self.fixed] = 0.0
+            raise Unstable(f"solid {self.name!r}: element {e} inverted (det F <= 0) {when}")
+
+    def _accelerate(self) -> None:
+        """a (and f_int) for the current u, v and loads."""
+        self._check_inversion(accelerations(self.u, self.v, self.a, *self._system()), "in the current state")
 
     def step(self, dt: float, t_new: float, substeps: int = 1) -> None:
         """Advance by dt in ``substeps`` equal central-difference steps (each <= dt_next for stability)."""
         if self.static:
             return
-        f = self.force
         # held dofs follow their prescribed displacement: u stays at u_fixed (a = 0, v = 0 there)
-        jm = central_difference(substeps, dt / substeps, self.u, self.v, self.a, self.mass, self.f_ext + self.f_coupling,
-                                self._free, f.cells, self.geo.dndx, self.geo.wdet, self.mat, self.lam, self.mu,
-                                self.alpha, self.beta, f.fe, self.f_int, self._kv, f.jmin)
-        if jm <= 0.0:
-            e = int(np.argmin(f.jmin))
-            raise Unstable(f"solid {self.name!r}: element {e} inverted (det F = {f.jmin[e]:.3g}) by t = {t_new:.6g} s")
+        jm = central_difference(substeps, dt / substeps, self.u, self.v, self.a, *self._system())
+        self._check_inversion(jm, f"by t = {t_new:.6g} s")
         if not np.all(np.isfinite(self.u)):
             raise Unstable(f"solid {self.name!r}: non-finite displacement at t = {t_new:.6g} s")
 
@@ -186,12 +183,8 @@ class SolidBody:
         """Cauchy stress (ne, 3, 3) averaged over each element's quadrature points, and the Green-Lagrange strain."""
         ne, nq, _, dim = self.geo.dndx.shape
         F = np.empty((ne, nq, dim, dim))
-        deformation_gradients(self.mesh.cells, self.geo.dndx, self.u, F)
         P = np.empty_like(F)
-        work = np.empty((dim, dim))
-        for e in range(ne):
-            for q in range(nq):
-                stress(self.mat, F[e, q], self.lam, self.mu, dim, P[e, q], work)
+        quadrature_stresses(self.mesh.cells, self.geo.dndx, self.u, self.mat, self.lam, self.mu, F, P)
         if self.mat == 0:
             sig2 = P  # small strain: sigma = P
         else:
