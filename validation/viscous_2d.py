@@ -30,7 +30,7 @@ from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
-from sphfem.sph.interpolate import kernel_sums  # noqa: E402
+from sphfem.sph.interpolate import NO_GRAD, NO_MOMENTS, kernel_sums  # noqa: E402
 from sphfem.sph.kernels import KERNELS  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -90,7 +90,7 @@ def slump(args) -> None:
     ws = np.zeros(lines.shape[0])
     fs = np.zeros((lines.shape[0], 1))
     kernel_sums(lines, s.pos, s.rho, s.mass, s.p[:, None], s.fluid, sim.cells.offsets, sim.cells.grid.args,
-                KERNELS[case.physics.kernel], sim.fluid.derived.h, 2, ws, fs)
+                KERNELS[case.physics.kernel], sim.fluid.derived.h, 2, ws, fs, NO_MOMENTS, NO_GRAD)
     ws = ws.reshape(xc.size, zs.size)
     top = np.array([zs[np.nonzero(w >= 0.5)[0][-1]] if np.any(w >= 0.5) else 0.0 for w in ws])
     xc, top = xc[top > 0], top[top > 0]

@@ -106,6 +106,8 @@ class Simulation:
         t3 = clock()
         if self.fluid is not None:
             self.fluid.step(dt, t_new)
+            if self.fluid.probes.logging:
+                self.fluid.probes.log(self.fluid.state, self.fluid.cells, t_new, dt)
         t4 = clock()
         self.timing["transfer"] += (t1 - t0) + (t3 - t2)
         self.timing["solids"] += t2 - t1

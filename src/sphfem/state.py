@@ -13,6 +13,11 @@ FLUID = 1
 BOUNDARY = 0
 WALLS = -1  # body id of the tank's walls
 LID = -2  # body id of the tank's lid
+# free-surface classes of fluid particles (``surf``; sph.terms)
+INTERIOR = 0
+SURFACE = 1  # at the free surface (divergence of position below physics.free_surface_div)
+NEAR_SURFACE = 2  # next to a SURFACE particle of the last pass (shifting only)
+SPRAY = 3  # few neighbours
 
 
 @dataclass(slots=True)
@@ -33,6 +38,8 @@ class Particles:
     mu    (N,)   float64, Pa s, dynamic viscosity (laminar; from the rheology for fluid particles)
     gdot  (N,)   float64, 1/s, shear rate of the last rate evaluation
     phase (N,)   int32, fluid: material index (sphfem.sph.materials; 0 the fluid of [physics]); boundary: n_materials
+    shift (N, 3) float64, 1/m, fluid: the particle shifting gradient of the last rate evaluation (sph.terms)
+    surf  (N,)   uint8, fluid: free-surface class of the last rate evaluation (INTERIOR, SURFACE, ...)
     """
 
     pos: np.ndarray
@@ -49,6 +56,8 @@ class Particles:
     mu: np.ndarray
     gdot: np.ndarray
     phase: np.ndarray
+    shift: np.ndarray
+    surf: np.ndarray
 
     @property
     def n(self) -> int:

@@ -46,6 +46,19 @@ BAD = {
                                   "probe[0]: 'force' needs obstacle = one of ['block']"),
     "empty fluid list": ("fluid = []\n" + GOOD.replace("[[fluid]]\nmin = [0.0, 0.0]\nmax = [0.3, 0.2]", ""),
                          "neither [[fluid]] nor [[solid]]"),
+    "sensor face off the walls": (GOOD + '\n[[probe]]\nname = "P"\nkind = "pressure"\nposition = [0.5, 0.2]\ndiameter = 0.01\n',
+                                  "probe[1].position = [0.5, 0.2]: a sensor face"),
+    "sensor face and size": (GOOD + '\n[[probe]]\nname = "P"\nkind = "pressure"\nposition = [1.0, 0.05]\ndiameter = 0.01\n'
+                             'size = 0.01\n', "probe[1].size = 0.01: give diameter"),
+    "sampling on a force probe": (GOOD.replace('obstacle = "block"', 'obstacle = "block"\nsampling = 1000.0'),
+                                  "probe[0].sampling = 1000.0: only for kind 'pressure'"),
+    "negative sampling": (GOOD + '\n[[probe]]\nname = "P"\nkind = "pressure"\nposition = [1.0, 0.05]\nsampling = -1.0\n',
+                          "probe[1].sampling = -1.0"),
+    "unknown scheme": (GOOD + "\n[physics]\nscheme = \"godunov\"\n", "physics.scheme = 'godunov'"),
+    "unknown solid initial state": (GOOD.replace("[time]", "[[solid]]\nname = \"s\"\nelement = \"t3\"\nE = 1e6\nnu = 0.3\n"
+                                                 "density = 1000.0\ninitial = \"relaxed\"\nmesh = { kind = \"rectangle\", "
+                                                 "min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }\n[time]"),
+                                    "solid[0].initial = 'relaxed'"),
     "dx too large": (GOOD.replace("dx = 0.01", "dx = 0.4"), "tank.size[1] = 0.5"),
     "unknown material": (GOOD.replace("max = [0.3, 0.2]", 'max = [0.3, 0.2]\nmaterial = "mud"'),
                          "fluid[0].material = 'mud': no such [[material]]"),

@@ -71,3 +71,21 @@ def test_hydrostatic_plate_deflection(tmp_path):
     assert -probes["F_plate_y"][settled].mean() == pytest.approx(1000 * 9.81 * 2.0, rel=0.03)
     inside.append(fluid_inside_body(sim, sim.solids[0]))
     assert max(inside) == 0
+
+
+def test_elastic_plate_starts_at_rest_under_its_weight(run_case):
+    """solid.initial = 'static' (the default in a fluid case): the plate's tip displacement and largest von Mises
+    stress stay within 1 % of their static values until the water arrives (~0.125 s); 'unloaded' rings."""
+    common = ("time.end=0.1", "output.vtk=false", "output.probe_interval=0.002")
+    _, settled, _ = run_case("dam_break_elastic_plate_2d.toml", *common)
+    _, ringing, _ = run_case("dam_break_elastic_plate_2d.toml", *common, 'solid.0.initial="unloaded"')
+    for probes, quiet in ((settled, True), (ringing, False)):
+        tip, vm = probes["tip_y"], probes["vm_max"]
+        static_tip, static_vm = tip[0], vm[0]
+        if quiet:
+            assert static_tip < 0 and static_vm > 0  # compressed by its weight from the start
+            assert np.max(np.abs(tip - static_tip)) < 0.01 * abs(static_tip)
+            assert np.max(np.abs(vm - static_vm)) < 0.01 * static_vm
+        else:  # from u = 0 the weight sets it oscillating about the static shape
+            assert static_tip == 0.0
+            assert np.max(np.abs(tip - settled["tip_y"][0])) > 0.5 * abs(settled["tip_y"][0])

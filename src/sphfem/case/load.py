@@ -13,6 +13,7 @@ from typing import Any
 import tomli_w
 from pydantic import ValidationError
 
+from ..io.sensors import find_face
 from .schema import Case
 
 
@@ -186,6 +187,7 @@ def check_geometry(case: Case) -> None:
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):
                     raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank {tank}")
+        _check_sensor(case, k, pr)
     lo, hi = case.physics.density_limits
     if not 0 < lo < 1 < hi:
         raise CaseError(f"physics.density_limits = {[lo, hi]}: needs 0 < lo < 1 < hi (fractions of rho0)")
@@ -201,6 +203,18 @@ def check_geometry(case: Case) -> None:
             b = case.fluid[m]
             if _boxes_overlap(a.min, a.max, b.min, b.max, tol):
                 raise CaseError(f"fluid[{k}] ({a.name}) overlaps fluid[{m}] ({b.name}); blocks may only touch")
+
+
+def _check_sensor(case: Case, k: int, pr) -> None:
+    """A sensor face (diameter or size) and a sampling rate belong to pressure probes; a face lies on a wall."""
+    for key in ("diameter", "size", "sampling"):
+        if getattr(pr, key) is not None and pr.kind != "pressure":
+            raise CaseError(f"probe[{k}].{key} = {getattr(pr, key)}: only for kind 'pressure' (this probe is {pr.kind!r})")
+    if pr.diameter is not None and pr.size is not None:
+        raise CaseError(f"probe[{k}].size = {pr.size}: give diameter (a round face) or size (a square one), not both")
+    if (pr.diameter is not None or pr.size is not None) and find_face(case, pr.position) is None:
+        raise CaseError(f"probe[{k}].position = {pr.position}: a sensor face (diameter or size) must lie on a tank wall "
+                        f"or obstacle face (within dx/4)")
 
 
 def _check_materials(case: Case, laminar: bool) -> None:

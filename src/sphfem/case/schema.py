@@ -134,17 +134,35 @@ class Physics(Section):
     tau_y: float = _f(0.0, "bingham, herschel_bulkley: yield stress", "Pa", ge=0.0)
     m: float = _f(1000.0, "bingham, herschel_bulkley: Papanastasiou regularisation exponent", "s", gt=0.0)
     mu_max: float | None = _f(None, "cap on the effective viscosity (none by default)", "Pa s", gt=0.0)
-    wall_pressure: Literal["dynamic", "mirror"] = _f(
-        "dynamic", "tank walls: 'dynamic' boundary particles (Crespo et al. 2007: density from continuity; the fluid "
-        "stands off about h) or 'mirror' (after English et al. 2022: the pressure of the fluid at each wall "
-        "particle's mirror image plus the hydrostatic difference; the fluid rests dx/2 from the face, as no-slip "
-        "viscous films need)")
+    wall_pressure: Literal["dynamic", "mirror", "mdbc"] = _f(
+        "dynamic", "walls: 'dynamic' boundary particles (Crespo et al. 2007: density from continuity; the fluid "
+        "stands off about h), 'mirror' (tank walls: the fluid's pressure at each wall particle's mirror image plus "
+        "the hydrostatic difference, after English et al. 2022 at zeroth order) or 'mdbc' (English et al. 2022 at "
+        "first order, tank walls and box obstacles: pressure and its gradient at the mirror image); with mirror "
+        "or mdbc the fluid rests dx/2 from the face, as no-slip viscous films need (sph/boundary.py)")
+    shifting: bool | None = _f(
+        None, "particle shifting (Sun et al. 2017's delta-plus-SPH, after Lind et al. 2012) with free-surface "
+        "detection: particles drift a little from crowded towards empty places, keeping the distribution regular; "
+        "default on with viscosity = 'artificial' (water), off for laminar flows")
+    shifting_coefficient: float = _f(
+        4.0, "A in the shift dr = -A h U_max dt sum_j [1 + 0.2 (W_ij/W(dx))^4] grad W_ij V_j (Sun et al.'s "
+        "CFL Ma (2h)^2 written with the step: A = 4)", "", gt=0.0, le=20.0)
+    free_surface_div: float | None = _f(
+        None, "divergence of position below which a particle is at the free surface (shifts only along it); "
+        "default 1.5 in 2-D, 2.75 in 3-D (the bulk is 2 or 3)", "", gt=0.0, lt=3.0)
+    surface_floor: bool = _f(
+        True, "free-surface and spray particles take no tension: their density is floored at rho0 (p >= 0), "
+        "instead of being pulled apart towards the density limits")
+    scheme: Literal["delta_sph", "riemann"] = _f(
+        "delta_sph", "'delta_sph': delta-SPH density diffusion and Monaghan's artificial viscosity; 'riemann': the "
+        "low-dissipation linearised Riemann solver of Zhang, Hu & Adams (2017) in the momentum and continuity "
+        "equations (then density_diffusion and alpha are not used; laminar viscosity still applies)")
     density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
     delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)
     density_limits: list[float] = _f(
         [0.7, 1.3],
-        "fluid particles whose density leaves [lo, hi] * rho0 are removed and counted (DualSPHysics' RhopOut): "
-        "a weakly compressible fluid never gets there, exploding spray does",
+        "a guard against instability: fluid particles whose density leaves [lo, hi] * rho0 are removed, counted "
+        "and named in summary.json (DualSPHysics' RhopOut); a stable weakly compressible flow never gets there",
         "",
         min_length=2,
         max_length=2,
@@ -208,6 +226,10 @@ class Solid(Section):
     damping: list[float] = _f([0.0, 0.0], "Rayleigh damping [alpha (1/s), beta (s)]: C = alpha M + beta K", "", min_length=2, max_length=2)
     analysis: Literal["dynamic", "static"] = _f("dynamic", "explicit dynamics, or one linear static solve")
     cfl: float = _f(0.8, "solid time step as a fraction of l_min / c_d", "", gt=0.0, le=1.0)
+    initial: Literal["static", "unloaded"] | None = _f(
+        None, "dynamic analysis: start at rest in equilibrium under the case's loads (gravity, nodal, pressure, "
+        "traction; a static solve, Newton iterations for svk / neo_hookean) or 'unloaded' (u = 0: the loads then "
+        "set the body ringing); default 'static' for an elastic obstacle in a fluid case, else 'unloaded'")
     fix: list[Fix] = Field(default_factory=list, description="held nodes ([[solid.fix]] tables)")
     load: list[Load] = Field(default_factory=list, description="loads ([[solid.load]] tables)")
 
@@ -235,6 +257,14 @@ class Probe(Section):
     )
     obstacle: str | None = _f(None, "'force': name of the rigid obstacle")
     solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction', or 'force' on an elastic obstacle: name of the solid")
+    diameter: float | None = _f(
+        None, "'pressure': diameter of a round sensor face on a wall or obstacle face (in 2-D the face's width); the "
+        "pressure is averaged over the face; default: the value at the point", "m", gt=0.0)
+    size: float | None = _f(None, "'pressure': side of a square sensor face (instead of diameter)", "m", gt=0.0)
+    sampling: float | None = _f(
+        None, "'pressure': sampling rate of the sensor's logger: each value is the time average over the last "
+        "sample period 1/sampling, as a transducer and its logger record; default: the value at the probe time",
+        "Hz", gt=0.0)
     material: str | None = _f(None, "'front', 'kinetic_energy', 'mass': count only the particles of this [[material]] "
                               "('physics' for the fluid of [physics]); default all fluid")
 

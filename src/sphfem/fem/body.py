@@ -30,6 +30,10 @@ from .dynamics import max_frequency, solve_static, stable_dt
 from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame
 
 
+SETTLE_ITERATIONS = 30
+SETTLE_TOL = 1e-9  # residual / largest load of the initial equilibrium
+
+
 def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
     m = spec.mesh
     try:
@@ -135,7 +139,30 @@ class SolidBody:
             K = stiffness(mesh, self.geo, self.lam, self.mu)
             self.u = solve_static(K, self.f_ext, self.fixed, self.u_fixed)
             self.dt_next = np.inf
+        initial = spec.initial or ("static" if case.fluid else "unloaded")
+        self.initial_residual = 0.0
+        if not self.static and initial == "static" and np.any(self.f_ext):
+            self._settle(key)
         self._accelerate()
+
+    def _settle(self, key: str) -> None:
+        """Start in equilibrium under the constant loads: a linear static solve, then modified Newton iterations
+        u += K0^-1 (f_ext - f_int(u)) with the small-strain stiffness K0, for the nonlinear materials."""
+        K = stiffness(self.mesh, self.geo, self.lam, self.mu)
+        self.u = solve_static(K, self.f_ext, self.fixed, self.u_fixed)
+        scale = float(np.abs(self.f_ext * self._free).max())
+        zero = np.zeros_like(self.u)
+        for _ in range(SETTLE_ITERATIONS):
+            self._accelerate()  # f_int of u (v = 0)
+            r = (self.f_ext - self.f_int) * self._free
+            self.initial_residual = float(np.abs(r).max()) / scale
+            if self.mat == 0 or self.initial_residual < SETTLE_TOL:
+                break
+            self.u += solve_static(K, r, self.fixed, zero)
+        else:
+            raise CaseError(f"{key}.initial = 'static': no equilibrium under the loads after {SETTLE_ITERATIONS} "
+                            f"Newton iterations (residual {self.initial_residual:.2g} of the load); use 'unloaded'")
+        self.v[:] = 0.0
 
     def _nodes_in(self, lo, hi) -> np.ndarray:
         p = self.mesh.points

@@ -3,7 +3,9 @@
 Kinds (case key ``probe.kind``):
 
 pressure
-    Shepard-normalised kernel average of fluid pressure at a point, like a pressure sensor (Pa); 0 when dry.
+    Shepard-normalised kernel average of fluid pressure at a point (Pa); 0 when dry. With ``diameter`` or
+    ``size``, averaged over a sensor face on a wall or obstacle; with ``sampling``, the time average over the
+    last sample period, as a transducer's logger records it (:mod:`sphfem.io.sensors`).
 height
     Free-surface elevation at x (2-D) or (x, y) (3-D): the highest point of the vertical line where the kernel
     volume fraction sum_j V_j W is at least 1/2 (m above the floor), like a wave gauge.
@@ -30,9 +32,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..case.schema import Case
-from ..sph.interpolate import kernel_sums
+from ..sph.interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
 from ..sph.materials import phase_of
 from ..state import Particles
+from .sensors import WindowMean, face_points
 
 AXES = "xyz"
 
@@ -95,8 +98,30 @@ class ProbeSet:
                 lines.append(line)
         self._lines = np.concatenate(lines) if lines else np.zeros((0, 3))
         self._phase = [phase_of(case, pr.material) if pr.material is not None else -1 for pr in case.probe]
-        pts = [pr.position + [0.0] * (3 - self.dim) for pr in case.probe if pr.kind == "pressure"]
-        self._points = np.array(pts, dtype=float).reshape(-1, 3)
+        # pressure sensors: the points of each face (one point without a face), and the loggers that average in time
+        faces = [face_points(case, pr.position, pr.diameter, pr.size) for pr in case.probe if pr.kind == "pressure"]
+        self._points = np.concatenate(faces) if faces else np.zeros((0, 3))
+        self._face_start = np.cumsum([0] + [f.shape[0] for f in faces])
+        self._loggers = [WindowMean(1.0 / pr.sampling) if pr.sampling is not None else None
+                         for pr in case.probe if pr.kind == "pressure"]
+
+    @property
+    def logging(self) -> bool:
+        """Whether some sensor averages in time (then :meth:`log` must run after every step)."""
+        return any(lg is not None for lg in self._loggers)
+
+    def _sensor_pressures(self, s: Particles, cells) -> np.ndarray:
+        """Each pressure probe's value now: the mean over its face points of the Shepard pressure (0 where dry)."""
+        pw, pf = self._sums(self._points, s, s.p, cells)
+        point = np.where(pw > 0.05, pf / np.where(pw > 0.05, pw, 1.0), 0.0)
+        return np.add.reduceat(point, self._face_start[:-1]) / np.diff(self._face_start) if point.size else point
+
+    def log(self, s: Particles, cells, t: float, dt: float) -> None:
+        """Feed the time-averaging sensors with the step that ended at ``t``."""
+        values = self._sensor_pressures(s, cells)
+        for lg, v in zip(self._loggers, values):
+            if lg is not None:
+                lg.add(t, dt, float(v))
 
     def _sums(self, points: np.ndarray, s: Particles, field: np.ndarray, cells) -> tuple[np.ndarray, np.ndarray]:
         g = cells.grid
@@ -104,21 +129,22 @@ class ProbeSet:
         fs = np.zeros((points.shape[0], 1))
         if points.shape[0]:
             kernel_sums(points, s.pos, s.rho, s.mass, field[:, None], s.fluid, cells.offsets, g.args,
-                        self.kernel, self.h, self.dim, ws, fs)
+                        self.kernel, self.h, self.dim, ws, fs, NO_MOMENTS, NO_GRAD)
         return ws, fs[:, 0]
 
     def sample(self, s: Particles, cells) -> list:
         """Values of the fluid probes, in case order (force probes as a list). ``cells`` holds ``s``'s offsets."""
         row: list = []
         vert = self.dim - 1
-        pw, pf = self._sums(self._points, s, s.p, cells)
+        pressure = self._sensor_pressures(s, cells)
         lw, _ = self._sums(self._lines, s, s.p, cells)
         lw = lw.reshape(-1, self._zs.size) if self._zs.size else lw
         ip = ih = 0
         for pr, phase in zip(self.case.probe, self._phase):
             fl = (s.fluid == 1) if phase < 0 else (s.fluid == 1) & (s.phase == phase)
             if pr.kind == "pressure":
-                row.append(float(pf[ip] / pw[ip]) if pw[ip] > 0.05 else 0.0)
+                lg = self._loggers[ip]
+                row.append(lg.mean(float(pressure[ip])) if lg is not None else float(pressure[ip]))
                 ip += 1
             elif pr.kind == "height":
                 row.append(self._surface(lw[ih]))

@@ -1,17 +1,26 @@
-"""Pressure of the tank's wall particles.
+"""Pressure of the wall and obstacle particles.
 
-dynamic (default)
+dynamic (default before mdbc)
     Dynamic boundary conditions (Crespo, Gómez-Gesteira & Dalrymple 2007): the wall particles' density follows
     the continuity equation and their pressure the equation of state (rho >= rho0). Simple and robust, but the
     fluid stands off the wall by about h, where the pressures balance: under gravity, a thin viscous layer then
-    rides on that gap, out of reach of most wall particles, and slips.
+    rides on that gap, out of reach of most wall particles, and slips; and the wall makes pressure of its own
+    when the fluid strikes it.
 mirror
-    After the modified DBC of English et al. (2022), at zeroth order: each tank-wall particle takes the pressure
-    the fluid has at its mirror image in the tank (a Shepard kernel average; reflected across every face it lies
-    behind, so that edge and corner particles mirror through the edge or corner), plus the hydrostatic
-    difference rho g . (x_wall - x_ghost), and the density of that pressure; with no fluid near the image its
-    pressure is 0. The fluid then rests about dx/2 from the face, as it starts, so that no-slip walls hold a
-    viscous film. Obstacle and FEM particles keep the dynamic condition.
+    After the modified DBC of English et al. (2022), at zeroth order, tank walls only: each tank-wall particle
+    takes the pressure the fluid has at its mirror image (ghost node) in the tank (a Shepard kernel average;
+    reflected across every face it lies behind, so that edge and corner particles mirror through the edge or
+    corner), plus the hydrostatic difference rho g . (x_wall - x_ghost), and the density of that pressure; with no
+    fluid near the ghost its pressure is 0. The fluid then rests about dx/2 from the face.
+mdbc
+    English et al. (2022)'s mDBC at first order, for tank walls and box obstacles: the pressure and its gradient
+    at the ghost node from the first-order corrected interpolation (Liu & Liu 2006), p_w = p_g + (x_w - x_g) .
+    grad p_g, and the density of that pressure. (The pressure is extrapolated rather than the density, which
+    English et al. use: for one fluid with the linear equation of state the two are the same, and with several
+    phases the pressure is continuous across their interface while the density jumps.) Where the moment matrix is
+    near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value above is used.
+    An obstacle particle's ghost is its mirror image across the box's nearest face(s) (not those lying on a tank
+    wall). Pressures are floored at 0: a wall does not pull the fluid. FEM bodies keep dynamic particles.
 """
 
 from __future__ import annotations
@@ -19,50 +28,119 @@ from __future__ import annotations
 import numpy as np
 
 from .eos import density_at_pressure
-from .interpolate import kernel_sums
+from .interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
 
-WALL_PRESSURE = ("dynamic", "mirror")
-MIN_FLUID = 0.1  # kernel volume fraction of fluid at the image below which the wall sees no fluid
+WALL_PRESSURE = ("dynamic", "mirror", "mdbc")
+MIN_FLUID = 0.1  # kernel volume fraction of fluid at the ghost below which the wall sees no fluid
+DET_LIMIT = 1e-3  # |det| of the corrected-interpolation moments below which mdbc falls back to zeroth order
 
 
-def mirror_walls(state, size, mirrored: np.ndarray, cells, kernel: int, h: float, dim: int, gravity: np.ndarray,
-                 eid: int, rho0_wall: float, c0: float, gamma: float, everywhere: bool = False) -> None:
-    """Set ``p`` and ``rho`` of the tank-wall particles (``face >= 0``) from the fluid at their mirror images.
-
-    ``size`` the tank's inner size; ``mirrored`` (dim, 2) bool: per axis, whether its lower and upper faces
-    reflect (False for periodic axes, and for the open top). A wall particle that no fluid saw
-    in the last pair pass gets pressure 0 without an interpolation (``everywhere`` interpolates for all).
-    """
-    s = state
-    # interpolate only for walls that some fluid particle sees: those the last pair pass gave a fluid force (a
-    # dry wall's pressure acts on nothing), and for all of them before the first pass (``acc`` still zero)
-    wall = (s.fluid == 0) & (s.face >= 0)
-    if everywhere:
-        walls = np.nonzero(wall)[0]
-    else:
-        seen = np.any(s.acc != 0.0, axis=1)
-        dry = wall & ~seen
-        s.p[dry] = 0.0
-        s.rho[dry] = rho0_wall
-        walls = np.nonzero(wall & seen)[0]
-    if walls.size == 0:
-        return
-    x = s.pos[walls]
+def tank_ghosts(x: np.ndarray, size, mirrored: np.ndarray, dim: int) -> np.ndarray:
+    """Mirror images in the tank of points behind its walls, reflected across every face they lie behind."""
     ghost = x.copy()
     for a in range(dim):
         if mirrored[a, 0]:
             ghost[:, a] = np.where(x[:, a] < 0.0, -x[:, a], ghost[:, a])
         if mirrored[a, 1]:
             ghost[:, a] = np.where(x[:, a] > size[a], 2.0 * size[a] - x[:, a], ghost[:, a])
-    ws = np.zeros(walls.size)
-    sums = np.zeros((walls.size, 2))
-    kernel_sums(ghost, s.pos, s.rho, s.mass, np.stack([s.p, s.rho], axis=1), s.fluid, cells.offsets, cells.grid.args,
-                kernel, h, dim, ws, sums)
-    ps, rs = sums[:, 0], sums[:, 1]
-    wet = ws > MIN_FLUID
-    p = np.zeros(walls.size)
-    rho_f = rs[wet] / ws[wet]
-    p[wet] = ps[wet] / ws[wet] + rho_f * ((x[wet] - ghost[wet]) @ gravity)
-    p = np.maximum(p, 0.0)
-    s.p[walls] = p
-    s.rho[walls] = density_at_pressure(eid, p, rho0_wall, c0, gamma)
+    return ghost
+
+
+def box_ghosts(x: np.ndarray, lo, hi, size, dim: int, tol: float) -> np.ndarray:
+    """Mirror images of points inside a box across its nearest face(s), faces on a tank wall left out (ties within
+    ``tol``: edge and corner points reflect through the edge or corner)."""
+    lo = np.asarray(lo, float)
+    hi = np.asarray(hi, float)
+    dist = np.full((x.shape[0], dim, 2), np.inf)
+    for a in range(dim):
+        if lo[a] > tol:
+            dist[:, a, 0] = x[:, a] - lo[a]
+        if hi[a] < size[a] - tol:
+            dist[:, a, 1] = hi[a] - x[:, a]
+    nearest = dist.min(axis=(1, 2))
+    ghost = x.copy()
+    for a in range(dim):
+        for side, c in ((0, lo[a]), (1, hi[a])):
+            flip = dist[:, a, side] <= nearest + tol
+            ghost[:, a] = np.where(flip, 2.0 * c - x[:, a], ghost[:, a])
+    return ghost
+
+
+class WallPressure:
+    """Sets ``p`` and ``rho`` of the tank-wall particles (and, for 'mdbc', obstacle particles) before each pair pass."""
+
+    def __init__(self, mode: str, size, mirrored: np.ndarray, boxes, dim: int, dx: float, gravity: np.ndarray,
+                 eid: int, rho0_wall: float, c0: float, gamma: float):
+        self.mode = mode
+        self.size = np.asarray(size, float)
+        self.mirrored = mirrored
+        self.boxes = boxes if mode == "mdbc" else []  # (lo, hi) of each rigid obstacle, body id = index
+        self.dim = dim
+        self.dx = dx
+        self.gravity = gravity
+        self.eos = (eid, rho0_wall, c0, gamma)
+
+    def _members(self, s) -> np.ndarray:
+        wall = (s.fluid == 0) & (s.face >= 0)
+        if self.boxes:
+            wall |= (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
+        return wall
+
+    def ghosts(self, s, index: np.ndarray) -> np.ndarray:
+        x = s.pos[index]
+        ghost = tank_ghosts(x, self.size, self.mirrored, self.dim)
+        body = s.body[index]
+        for k, (lo, hi) in enumerate(self.boxes):
+            sel = (body == k) & (s.face[index] < 0)
+            if sel.any():
+                ghost[sel] = box_ghosts(x[sel], lo, hi, self.size, self.dim, 0.01 * self.dx)
+        return ghost
+
+    def update(self, s, cells, kernel: int, h: float, everywhere: bool = False) -> None:
+        """Wall particles that no fluid saw in the last pair pass get pressure 0 without an interpolation
+        (``everywhere`` interpolates for all of them: before the first pass)."""
+        eid, rho0_wall, c0, gamma = self.eos
+        wall = self._members(s)
+        if everywhere:
+            walls = np.nonzero(wall)[0]
+        else:
+            # a dry wall's pressure acts on nothing: those the last pass gave no fluid force stay at rest
+            seen = np.any(s.acc != 0.0, axis=1)
+            dry = wall & ~seen
+            s.p[dry] = 0.0
+            s.rho[dry] = rho0_wall
+            walls = np.nonzero(wall & seen)[0]
+        if walls.size == 0:
+            return
+        x = s.pos[walls]
+        ghost = self.ghosts(s, walls)
+        n = walls.size
+        dim = self.dim
+        first = self.mode == "mdbc"
+        ws = np.zeros(n)
+        sums = np.zeros((n, 2))
+        moments = np.zeros((n, 4, 4)) if first else NO_MOMENTS
+        grad = np.zeros((n, 2, 3)) if first else NO_GRAD
+        kernel_sums(ghost, s.pos, s.rho, s.mass, np.stack([s.p, s.rho], axis=1), s.fluid, cells.offsets,
+                    cells.grid.args, kernel, h, dim, ws, sums, moments, grad)
+        wet = ws > MIN_FLUID
+        p = np.zeros(n)
+        rho_f = sums[wet, 1] / ws[wet]
+        # zeroth order: Shepard pressure at the ghost plus the hydrostatic difference
+        p[wet] = sums[wet, 0] / ws[wet] + rho_f * ((x[wet] - ghost[wet]) @ self.gravity)
+        if first:
+            m = moments[:, : dim + 1, : dim + 1]
+            det = np.abs(np.linalg.det(m))
+            ok = wet & (det > DET_LIMIT)
+            if ok.any():
+                rhs = np.concatenate([sums[ok, 0:1], grad[ok, 0, :dim]], axis=1)
+                sol = np.linalg.solve(m[ok], rhs[..., None])[..., 0]
+                p[ok] = sol[:, 0] + np.sum((x[ok, :dim] - ghost[ok, :dim]) * sol[:, 1:], axis=1)
+        p = np.maximum(p, 0.0)
+        if first:
+            # where the ghost sees almost no fluid (a drop or a thin sheet striking a dry wall) the interpolation
+            # has nothing to extrapolate: the particle keeps its dynamic pressure (density from continuity)
+            # instead of 0, which would let the drop through the wall
+            walls, p = walls[wet], p[wet]
+        s.p[walls] = p
+        s.rho[walls] = density_at_pressure(eid, p, rho0_wall, c0, gamma)

@@ -15,9 +15,12 @@ particles, so a step has few parallel regions (see README, "Threads").
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
+from ..state import SPRAY, SURFACE
 from .eos import pressure
 
 # fast-math without "no NaNs / no infinities", so that the NaN checks below stay in the compiled code
@@ -36,9 +39,14 @@ def _finite(x: float) -> bool:
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, rho_lo, rho_hi,
-               flag):
+               flag, shift, shift_coef, shift_max, surf, surface_floor):
     """First half kick, drift, density half kick and equation of state.
 
+    The drift adds the particle shift dr = shift_coef * shift[i] (:mod:`sphfem.sph.terms`; shift_coef = -A h U dt),
+    its length capped at ``shift_max`` (0 switches shifting off). With ``surface_floor``, free-surface and spray
+    particles (``surf``, :mod:`sphfem.state`) take no tension: their density is floored at rho0 (p >= 0), as the
+    fluid at a free surface stands at the ambient pressure; a fluid particle pulled apart by its neighbours would
+    otherwise drop towards the density limits and be removed.
     ``rho`` becomes rho^{n+1/2}; ``p`` is the pressure of the predicted rho^{n+1/2} + dt/2 drho^n.
     ``flag`` marks fluid particles to remove: OUT_OF_DOMAIN outside [lo, hi], BAD_DENSITY with the predicted
     density outside [rho_lo, rho_hi] * rho0 of its phase (DualSPHysics' "RhopOut" safeguard against exploding spray); NON_FINITE
@@ -47,13 +55,22 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gam
     half = 0.5 * dt
     for i in nb.prange(pos.shape[0]):
         rho[i] += half * drho[i]
-        r = rho[i] + half * drho[i]
         r0 = rho0[phase[i]]
+        if surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY) and rho[i] < r0:
+            rho[i] = r0
+        r = rho[i] + half * drho[i]
+        if surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY) and r < r0:
+            r = r0
         if fluid[i] == 1:
             f = KEEP
+            sc = 0.0
+            if shift_max > 0.0:
+                sx, sy, sz = shift[i, 0], shift[i, 1], shift[i, 2]
+                sn = abs(shift_coef) * math.sqrt(sx * sx + sy * sy + sz * sz)
+                sc = shift_coef if sn <= shift_max else shift_coef * shift_max / sn
             for d in range(3):
                 vel[i, d] += half * acc[i, d]
-                x = pos[i, d] + dt * vel[i, d]
+                x = pos[i, d] + dt * vel[i, d] + sc * shift[i, d]
                 if periodic[d] == 1:  # back into [lo, hi): the domain is one period
                     x -= (hi[d] - lo[d]) * np.floor((x - lo[d]) / (hi[d] - lo[d]))
                 pos[i, d] = x

@@ -19,10 +19,10 @@ from ..errors import Unstable
 from ..geometry.lattice import LID_FACE, box_shell, fluid_box, hydrostatic_pressure, remove_inside, tank_faces, tank_walls
 from ..io.probes import ProbeSet
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
-from .boundary import mirror_walls
+from .boundary import WallPressure
 from .eos import EOS, density_at_pressure, pressures
-from .integrator import KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
-from .kernels import KERNELS
+from .integrator import BAD_DENSITY, KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
+from .kernels import KERNELS, kernel_w
 from .materials import phase_of, phase_tables, resolve_materials, used_phases
 from .neighbours import CellList, Grid
 from .rheology import update_viscosity
@@ -30,6 +30,9 @@ from .sources import Inlet, Rain
 from .terms import VISCOSITY, PairParams, compute_rates
 
 INLET = -3  # body id of source k's inlet buffer: INLET - k
+FREE_SURFACE_DIV = {2: 1.5, 3: 2.75}  # div r below which a particle is at the free surface (DualSPHysics' values)
+SPRAY_DIV = 0.25  # div r below this fraction of dim: spray, not shifted
+SHIFT_MAX = 0.05  # longest shift in one step, in h
 
 
 @dataclass(slots=True)
@@ -125,6 +128,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         mu=np.concatenate([mu_f, np.zeros(n_b)]),
         gdot=np.zeros(n),
         phase=phase,
+        shift=np.zeros((n, 3)),
+        surf=np.zeros(n, np.uint8),
     )
     pressures(eid, state.rho, state.phase, rho0, c0, ph.gamma, state.p)
     if case.tank.lid_velocity is not None:
@@ -135,7 +140,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     hi = np.zeros(3)
     lo[:dim] = -pad
     hi[:dim] = np.asarray(size) + pad
-    hi[dim - 1] = (1.0 if case.tank.lid else 1.5) * size[-1] + pad  # open top: room for splashes
+    hi[dim - 1] = (1.0 if case.tank.lid else 2.0) * size[-1] + pad  # open top: room for splashes
     per = np.zeros(3, dtype=np.uint8)
     per[:dim] = periodic
     for a in range(dim):
@@ -162,13 +167,18 @@ class FluidSystem:
             first += len(a.points)
         d = self.derived
         ph = case.physics
+        self.shifting = ph.shifting if ph.shifting is not None else ph.viscosity == "artificial"
+        fs_div = ph.free_surface_div if ph.free_surface_div is not None else FREE_SURFACE_DIV[d.dim]
         self.params = PairParams(
             dim=d.dim, kernel=KERNELS[ph.kernel], h=d.h, c0=d.c0,
             viscosity=VISCOSITY[ph.viscosity], alpha=ph.alpha,
-            delta=ph.delta if ph.density_diffusion else 0.0,
+            delta=ph.delta if ph.density_diffusion and ph.scheme == "delta_sph" else 0.0,
             gx=float(d.gravity[0]), gy=float(d.gravity[1]), gz=float(d.gravity[2]),
             hx=0.0, hy=float(d.gravity[1]) if d.dim == 2 else 0.0, hz=float(d.gravity[2]) if d.dim == 3 else 0.0,
+            shifting=self.shifting, w_dx=float(kernel_w(KERNELS[ph.kernel], d.dx, d.h, d.dim)),
+            fs_div=fs_div, spray_div=SPRAY_DIV * d.dim, riemann=ph.scheme == "riemann",
         )
+        self._surf = np.zeros(self.state.n, np.uint8)
         self._eos = EOS[ph.eos]
         self.materials = resolve_materials(case)
         self._rho0, self._law, self._law_prm = phase_tables(self.materials, ph.rho0)
@@ -189,25 +199,40 @@ class FluidSystem:
                 self.sources.append(inlet)
                 self._add(inlet.initial(), inlet.velocity, phase_of(case, src.material), INLET - k, BOUNDARY)
         self.grid = Grid.covering(d.domain_lo[: d.dim], d.domain_hi[: d.dim], 2.0 * d.h, d.dim, d.periodic[: d.dim])
+        # above an open top a particle is in flight, not lost: it falls back (the cells above the grid's top
+        # row are that row: the walk stays exact, only slower where many fly that high)
+        self._limit_hi = d.domain_hi.copy()
+        if not case.tank.lid:
+            self._limit_hi[d.dim - 1] = np.inf
         self.cells = CellList(self.grid)
         self._grid_args = self.grid.args
         self._faces = tank_faces(case.tank.size)
-        self._mirror = ph.wall_pressure == "mirror"
-        self._rated = False  # no pair pass yet (the mirror walls' first update covers every wall particle)
-        self._mirrored = np.array([[not p, not p] for p in d.periodic[: d.dim]], dtype=bool)
-        self._mirrored[d.dim - 1, 1] = case.tank.lid
+        self._rated = False  # no pair pass yet (the wall pressure's first update covers every wall particle)
+        mirrored = np.array([[not p, not p] for p in d.periodic[: d.dim]], dtype=bool)
+        mirrored[d.dim - 1, 1] = case.tank.lid
+        self.walls = None
+        if ph.wall_pressure != "dynamic":
+            self.walls = WallPressure(ph.wall_pressure, case.tank.size, mirrored,
+                                      [(o.min, o.max) for o in case.obstacle], d.dim, d.dx, d.gravity, self._eos,
+                                      ph.rho0, d.c0, ph.gamma)
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
         self.removed = 0
         self.removed_outside = 0
         self.removed_mass = 0.0
+        self.removed_density_range = [np.inf, -np.inf]  # rho / rho0 of the particles removed for their density
         self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
         self.probes = ProbeSet(case, d.h, KERNELS[ph.kernel])
         self._sort()
+        if self.couplings:  # onto the bodies' initial shape (a body may start deformed under its weight)
+            for c in self.couplings:
+                c.move_particles(self.state, 0.0)
+            self._sort()
         self._rates()
         vmax, amax = self._maxima_after_kick(0.0)
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, case.time.cfl, self._nu)
+        self.vmax, self.amax = vmax, amax
 
     # -- the building blocks of a step -------------------------------------------------------------
     def _sort(self) -> None:
@@ -220,14 +245,15 @@ class FluidSystem:
 
     def _rates(self) -> None:
         s = self.state
-        if self._mirror:
-            d = self.derived
-            ph = self.case.physics
-            mirror_walls(s, self.case.tank.size, self._mirrored, self.cells, self.params.kernel, d.h, d.dim,
-                         d.gravity, self._eos, ph.rho0, d.c0, ph.gamma, everywhere=not self._rated)
+        if self.walls is not None:
+            self.walls.update(s, self.cells, self.params.kernel, self.derived.h, everywhere=not self._rated)
         self._rated = True
+        if self._surf.shape[0] != s.n:
+            self._surf = np.zeros(s.n, np.uint8)
         compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces, s.mu,
-                      self.cells.offsets, self._grid_args, self.params, s.acc, s.drho, s.gdot)
+                      self.cells.offsets, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift, s.surf,
+                      self._surf)
+        s.surf, self._surf = self._surf, s.surf
         if self._rheology:
             self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)
 
@@ -244,6 +270,11 @@ class FluidSystem:
         self.removed += int(gone.sum())
         self.removed_outside += int(np.sum(flag == OUT_OF_DOMAIN))
         self.removed_mass += float(s.mass[gone].sum())
+        bad = flag == BAD_DENSITY
+        if bad.any():
+            r = s.rho[bad] / self._rho0[s.phase[bad]]
+            self.removed_density_range = [min(self.removed_density_range[0], float(r.min())),
+                                          max(self.removed_density_range[1], float(r.max()))]
         self.state = s.take(np.nonzero(~gone)[0])
         if self.removed > self.case.time.max_removed * self.n_fluid0:
             raise Unstable(
@@ -267,7 +298,8 @@ class FluidSystem:
             pos=pos, vel=np.tile(velocity, (n, 1)), acc=np.zeros((n, 3)), rho=np.full(n, rho0), drho=np.zeros(n),
             p=np.zeros(n), mass=np.full(n, rho0 * d.dx**d.dim), fluid=np.full(n, kind, np.uint8),
             body=np.full(n, body, np.int32), pid=np.arange(self._next_pid, self._next_pid + n, dtype=np.int64),
-            face=np.full(n, -1, np.int32), mu=np.full(n, mu), gdot=np.zeros(n), phase=np.full(n, phase, np.int32))
+            face=np.full(n, -1, np.int32), mu=np.full(n, mu), gdot=np.zeros(n), phase=np.full(n, phase, np.int32),
+            shift=np.zeros((n, 3)), surf=np.zeros(n, np.uint8))
         self._next_pid += n
         self.state = self.state.append(new)
         if self._next_pid > self._row_of_pid.shape[0]:
@@ -302,8 +334,11 @@ class FluidSystem:
         d = self.derived
         ph = self.case.physics
         flag = np.empty(s.n, dtype=np.uint8)
+        # particle shift of this drift: dr = -A h U_max dt g_i (Sun et al. 2017), at most SHIFT_MAX h
+        coef = -ph.shifting_coefficient * d.h * self.vmax * dt
         kick_drift(s.pos, s.vel, s.acc, s.rho, s.drho, s.p, s.fluid, s.phase, dt, self._eos, self._rho0, d.c0,
-                   ph.gamma, d.domain_lo, d.domain_hi, d.periodic, ph.density_limits[0], ph.density_limits[1], flag)
+                   ph.gamma, d.domain_lo, self._limit_hi, d.periodic, ph.density_limits[0], ph.density_limits[1], flag,
+                   s.shift, coef, SHIFT_MAX * d.h if self.shifting else 0.0, s.surf, ph.surface_floor)
         if flag.any():
             self._remove_flagged(flag, t_new)
         if self.sources:
@@ -346,6 +381,8 @@ class FluidSystem:
             "removed_outside_domain": self.removed_outside,
             "removed_bad_density": self.removed - self.removed_outside,
             "removed_mass": self.removed_mass,
+            "removed_fraction": self.removed / max(1, self.n_fluid0),
+            "removed_density_range": self.removed_density_range if self.removed > self.removed_outside else None,
             "created_particles": sum(c[0] for c in self.created.values()),
             "created_mass": sum(c[1] for c in self.created.values()),
             "sources": {name: {"particles": c[0], "mass": c[1]} for name, c in self.created.items()},

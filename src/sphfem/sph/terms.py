@@ -8,7 +8,10 @@ One gather pass over the cell-sorted particles computes, for every particle i,
   their rest densities: diffusing density across the interface would move mass between the phases):
   D_i = 2 delta h c0 sum_j [(rho_j - rho_i) - (rho^H_j - rho^H_i)] (x_ji . grad_i W_ij)/|x_ij|^2 V_j,
   rho^H_j - rho^H_i = rho0 g . (x_j - x_i) / c0^2, rho0 the phase's rest density
-* pressure gradient, symmetric form (Monaghan 1992):   a_i = -sum_j m_j (p_i + p_j)/(rho_i rho_j) grad_i W_ij
+* pressure gradient, symmetric form (Monaghan 1992):   a_i = -sum_j m_j (p_i + p_j)/(rho_i rho_j) grad_i W_ij;
+  between a fluid and a boundary particle both pressures are taken >= 0: a wall pushes, never pulls (with the
+  pressure of a modified DBC wall extrapolated from the fluid, a fluid particle in tension would otherwise be
+  drawn into the wall and through it)
 Several phases (materials of different rest density, :mod:`sphfem.sph.materials`) need no other change: the
 volume form of continuity and the (p_i + p_j) V_j / rho_i pressure gradient are the multiphase-consistent forms of
 Colagrossi & Landrini (2003), since neither sums a neighbour's density across the interface; each phase has its
@@ -27,6 +30,22 @@ own equation of state p = c0^2 (rho - rho0_phase).
   materials; the arithmetic mean let a yielded layer next to a plug 100 times more viscous feel the plug's
   viscosity, and left a Bingham channel 6-22 % slow); 'laminar+artificial' adds both terms
 * gravity for fluid particles.
+* with ``scheme = 'riemann'``, instead of the artificial viscosity and the density diffusion, the low-dissipation
+  linearised Riemann solver of Zhang, Hu & Adams (2017) (the form SPHinXsys uses): between i and j, along
+  e_ij = -x_ij/|x_ij|, U_L = v_i . e_ij, U_R = v_j . e_ij; the momentum equation takes 2 P* = p_i + p_j +
+  beta rho_bar (U_L - U_R) with beta = min(3 max(U_L - U_R, 0), c0) (dissipation only where particles approach,
+  quadratic in their speed: impacts, not smooth flow), and the continuity equation v* = v_bar + (U* - U_bar) e_ij,
+  U* - U_bar = (p_i - p_j)/(2 rho_bar c0), which adds rho_i sum_j V_j (p_i - p_j - p^H_ij) (x_ij . grad_i W_ij) /
+  (|x_ij| rho_bar c0) (p^H_ij = rho0 g . x_ij: the hydrostatic part, left out as in Fourtakas et al. 2019).
+* particle shifting sums (Sun et al. 2017's delta-plus-SPH, after Lind et al. 2012), for the drift of the next step
+  (:func:`sphfem.sph.integrator.kick_drift`): for each fluid particle
+  g_i = sum_j [1 + R (W_ij / W(dx))^n] grad_i W_ij V_j over fluid and boundary neighbours (R = 0.2, n = 4), and its
+  free-surface class from the divergence of position div r_i = -sum_j x_ij . grad_i W_ij V_j (d in the bulk, about
+  d/2 at a free surface; Lind et al. 2012): SURFACE particles (below ``fs_div``) and SPRAY (below ``spray_div``,
+  few neighbours) do not shift (as DualSPHysics below its free-surface threshold: a tangential shift there carries
+  a dam-break front along the floor), NEAR_SURFACE ones (next to a particle that was SURFACE at the last pass,
+  as Sun et al. treat the surface's vicinity) shift only along the surface, whose normal is
+  -grad C = -sum_j grad_i W_ij V_j.
 
 Dynamic boundary particles (Crespo et al. 2007) take part: their density follows the continuity equation
 from fluid neighbours, and their "acceleration" is the fluid force on them divided by their mass (no gravity),
@@ -41,10 +60,14 @@ from typing import NamedTuple
 
 import numba as nb
 
+from ..state import INTERIOR, NEAR_SURFACE, SPRAY, SURFACE
 from .integrator import FASTMATH
-from .kernels import MULLER, kernel_f, kernel_lap_visc
+from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
 from .neighbours import axis_cell, cell_of, x_segment, x_segments
 
+SHIFT_R = 0.2  # Sun et al. (2017): the anti-clumping term R (W_ij / W(dx))^n
+SHIFT_N = 4
+RIEMANN_LIMITER = 3.0  # Zhang, Hu & Adams (2017): beta = min(3 max(U_L - U_R, 0), c0)
 ARTIFICIAL = 0
 LAMINAR = 1
 BOTH = 2
@@ -68,9 +91,15 @@ class PairParams(NamedTuple):
     hx: float  # the part of gravity that pressure balances at rest (its vertical component), for the
     hy: float  # hydrostatic correction of the density diffusion; a horizontal body force (a channel flow
     hz: float  # driven along a periodic axis) is balanced by friction, not by a pressure gradient
+    shifting: bool = False  # accumulate the particle shifting sums
+    w_dx: float = 1.0  # W(dx), the kernel at the initial spacing
+    fs_div: float = 0.0  # div r below which a particle is at the free surface
+    spray_div: float = 0.0  # div r below which it is spray
+    riemann: bool = False  # the Riemann-solver scheme instead of delta-SPH and Monaghan's artificial viscosity
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot):
+def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
+                  shift, surf_last, surf):
     """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``).
 
     ``face`` (N,) and ``faces`` (n_faces, 4): the tank face each wall particle stands behind, for the no-slip
@@ -78,6 +107,10 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
     particle's dynamic viscosity (laminar); ``gdot`` (N,) 1/s receives its shear rate sqrt(2 D:D), from the SPH
     velocity gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
     ``phase`` (N,) and ``rho0`` (n_phases,) kg/m^3: each particle's phase and the phases' rest densities.
+    ``surf`` (N,) uint8 receives each fluid particle's free-surface class and, with ``prm.shifting``, ``shift``
+    (N, 3) 1/m its shifting gradient g_i; ``surf_last`` holds the classes of the last pass (read only, so that the
+    pass does not depend on the order threads run in). g_i is projected onto the surface for NEAR_SURFACE
+    particles and zero for SURFACE and SPRAY ones.
     """
     h = prm.h
     supp2 = 4.0 * h * h
@@ -111,6 +144,15 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
         l21 = 0.0
         l22 = 0.0
         mui = mu[i]
+        sgx = 0.0
+        sgy = 0.0
+        sgz = 0.0
+        cgx = 0.0
+        cgy = 0.0
+        cgz = 0.0
+        divr = 0.0
+        near = False
+        do_shift = prm.shifting and fi == 1
         for oz in range(-1, 2):
             z, sz, okz = axis_cell(cz + oz, 2, g)
             if not okz:
@@ -142,11 +184,40 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
                         mj = mass[j]
                         vj = mj / rhoj
                         cont += vj * vdotr * f
+                        if fi == 1:
+                            if do_shift:
+                                wr = kernel_w(kid, r, h, dim) / prm.w_dx
+                                wr2 = wr * wr
+                                sw = vj * f * (1.0 + SHIFT_R * wr2 * wr2)
+                                sgx += sw * dx
+                                sgy += sw * dy
+                                sgz += sw * dz
+                            cw = vj * f
+                            cgx += cw * dx
+                            cgy += cw * dy
+                            cgz += cw * dz
+                            divr -= cw * r2
+                            if fj == 1 and surf_last[j] == SURFACE:
+                                near = True
                         if fi == 1 and fj == 1 and diff_coef > 0.0 and phase[j] == ki:
                             drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
                             diff -= ((rhoj - rhoi) - drh) * f * vj
-                        coef = (pi + p[j]) / (rhoi * rhoj)
-                        if prm.viscosity != LAMINAR and vdotr < 0.0:
+                        if fi == fj:
+                            coef = (pi + p[j]) / (rhoi * rhoj)
+                        else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
+                            coef = (max(pi, 0.0) + max(p[j], 0.0)) / (rhoi * rhoj)
+                        if prm.riemann:
+                            # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
+                            # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
+                            rho_bar = 0.5 * (rhoi + rhoj)
+                            dun = -vdotr / r
+                            if fi == 1 and fj == 1:
+                                beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
+                                coef += beta * rho_bar * dun / (rhoi * rhoj)
+                            # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its hydrostatic part
+                            dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                            cont += vj * dph * f * r / (rho_bar * prm.c0)
+                        if prm.viscosity != LAMINAR and vdotr < 0.0 and not prm.riemann:
                             mu_ij = h * vdotr / (r2 + eta2)
                             coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
                         if prm.viscosity != ARTIFICIAL:
@@ -192,6 +263,28 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
                         ay -= s * dy
                         az -= s * dz
         drho[i] = rhoi * cont + diff_coef * diff
+        if fi == 1:
+            cls = INTERIOR
+            if divr < prm.fs_div:
+                # at the free surface (and in spray) no shift: it would carry the surface, and a front, along
+                cls = SPRAY if divr < prm.spray_div else SURFACE
+                sgx = 0.0
+                sgy = 0.0
+                sgz = 0.0
+            elif near and do_shift:
+                cls = NEAR_SURFACE
+                # grad C points into the fluid: remove the shift's component along it (no shift through the surface)
+                cn = math.sqrt(cgx * cgx + cgy * cgy + cgz * cgz)
+                if cn > 0.0:
+                    nx, ny, nz = cgx / cn, cgy / cn, cgz / cn
+                    sn = sgx * nx + sgy * ny + sgz * nz
+                    sgx -= sn * nx
+                    sgy -= sn * ny
+                    sgz -= sn * nz
+            shift[i, 0] = sgx
+            shift[i, 1] = sgy
+            shift[i, 2] = sgz
+            surf[i] = cls
         # shear rate sqrt(2 D:D), D = sym(grad v)
         d01 = 0.5 * (l01 + l10)
         d02 = 0.5 * (l02 + l20)

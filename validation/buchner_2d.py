@@ -1,0 +1,120 @@
+"""Validation: Buchner (2002) 2-D dam break against a wall, in the setup of Marrone et al. (2011).
+
+Runs cases/buchner_dam_break_2d.toml at H/dx = RESOLUTION and compares the far-wall pressure P1 (the sensor face,
+9 mm, averaged at 1 kHz) with Buchner's record (validation/reference/buchner_2002_pressure_P1.csv):
+
+* first-impact peak: largest p/(rho g H) for t sqrt(g/H) in [2.3, 3.6] (experiment 0.687 at 2.77)
+* arrival: first time p/(rho g H) exceeds 0.1 (experiment, interpolated: 2.49)
+* quasi-static mean over t sqrt(g/H) in [3.3, 5.0], when the water stands against the wall (experiment 0.548)
+
+Writes validation/results/buchner_2d[_RES].png and .json.
+
+    python validation/buchner_2d.py [--resolution 100] [--out runs/validation_buchner] [--physics KEY=VALUE ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from sphfem.case import load_case
+from sphfem.simulation import Simulation
+
+HERE = Path(__file__).parent
+H, G, RHO = 0.6, 9.81, 1000.0
+PEAK_WINDOW = (2.3, 3.6)
+QUASI_STATIC = (3.3, 5.0)
+ARRIVAL_LEVEL = 0.1
+
+
+def reference() -> tuple[np.ndarray, np.ndarray]:
+    ref = np.loadtxt(HERE / "reference" / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
+    return ref[:, 0], ref[:, 1]
+
+
+def arrival(t, p) -> float:
+    k = int(np.argmax(p > ARRIVAL_LEVEL))
+    if p[k] <= ARRIVAL_LEVEL:
+        return float("nan")
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (ARRIVAL_LEVEL - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1]))
+
+
+def window_mean(t, p, lo, hi) -> float:
+    """Time average over [lo, hi] of a signal sampled at the times t (trapezoid rule on the interpolated signal)."""
+    tt = np.linspace(lo, hi, 2001)
+    return float(np.mean(np.interp(tt, t, p)))
+
+
+def metrics_of(t_star, p1, point) -> dict:
+    tr, pr = reference()
+    out = {}
+    for name, (t, p) in {"sim": (t_star, p1), "exp": (tr, pr)}.items():
+        sel = (t >= PEAK_WINDOW[0]) & (t <= PEAK_WINDOW[1])
+        k = int(np.argmax(np.where(sel, p, -np.inf)))
+        out[f"P1_peak_{name}"] = float(p[k])
+        out[f"P1_peak_t_{name}"] = float(t[k])
+        out[f"P1_arrival_{name}"] = arrival(t, p)
+        out[f"P1_quasi_static_{name}"] = window_mean(t, p, *QUASI_STATIC)
+    sel = (t_star >= PEAK_WINDOW[0]) & (t_star <= PEAK_WINDOW[1])
+    out["P1_point_peak_sim"] = float(np.max(point[sel]))
+    out["P1_peak_rel_err"] = out["P1_peak_sim"] / out["P1_peak_exp"] - 1.0
+    out["P1_arrival_rel_err"] = out["P1_arrival_sim"] / out["P1_arrival_exp"] - 1.0
+    out["P1_quasi_static_rel_err"] = out["P1_quasi_static_sim"] / out["P1_quasi_static_exp"] - 1.0
+    return out
+
+
+def run(resolution: int, out: str, overrides=(), end: float = 1.8) -> dict:
+    """Run the case at H/dx = resolution into ``out``; return the metrics (and the traces under '_trace')."""
+    case = load_case(HERE.parent / "cases" / "buchner_dam_break_2d.toml",
+                     [f"particles.dx={H / resolution}", f"time.end={end}", "output.interval=0.1", *overrides])
+    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
+    data = np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+    t_star = data["t"] * np.sqrt(G / H)
+    scale = RHO * G * H
+    m = {"resolution_H_over_dx": resolution, "dx": H / resolution, "status": summary["status"],
+         "n_fluid": summary["n_fluid"], "removed_particles": summary["removed_particles"]}
+    m.update(metrics_of(t_star, data["P1"] / scale, data["P1_point"] / scale))
+    m["wall_s"] = summary["wall_s"]
+    m["_trace"] = (t_star, data["P1"] / scale, data["P1_point"] / scale)
+    return m
+
+
+def plot(ax, results: list[dict]) -> None:
+    tr, pr = reference()
+    ax.plot(tr, pr, "o", mfc="none", color="tab:blue", ms=4, label="Buchner 2002 (P1)")
+    for m in results:
+        t, p, _ = m["_trace"]
+        ax.plot(t, p, lw=1.0, label=f"sphfem H/dx = {m['resolution_H_over_dx']} (9 mm face, 1 kHz)")
+    ax.set(xlabel=r"$t\sqrt{g/H}$", ylabel=r"$p/(\rho g H)$", xlim=(2.0, 7.3), title="Buchner 2-D dam break, P1")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def main() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from common import save
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--resolution", type=int, default=100, help="H / dx")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--end", type=float, default=1.8)
+    ap.add_argument("--set", action="append", default=[], help="case override KEY=VALUE")
+    args = ap.parse_args()
+    out = args.out or f"runs/validation_buchner_{args.resolution}"
+    m = run(args.resolution, out, args.set, args.end)
+    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+    plot(ax, [m])
+    m.pop("_trace")
+    save(f"buchner_2d_{args.resolution}", fig, m, dpi=130)
+
+
+if __name__ == "__main__":
+    main()
