@@ -7,7 +7,7 @@ Runs cases/buchner_dam_break_2d.toml at H/dx = RESOLUTION and compares the far-w
 * arrival: first time p/(rho g H) exceeds 0.1 (experiment, interpolated: 2.49)
 * quasi-static mean over t sqrt(g/H) in [3.3, 5.0], when the water stands against the wall (experiment 0.548)
 
-Writes validation/results/buchner_2d[_RES].png and .json.
+Writes validation/results/buchner_2d.png and .json.
 
     python validation/buchner_2d.py [--resolution 100] [--out runs/validation_buchner] [--physics KEY=VALUE ...]
 """
@@ -113,7 +113,7 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
     plot(ax, [m])
     m.pop("_trace")
-    save(f"buchner_2d_{args.resolution}", fig, m, dpi=130)
+    save("buchner_2d", fig, m, dpi=130)
 
 
 if __name__ == "__main__":

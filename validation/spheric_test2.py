@@ -1,7 +1,7 @@
 """Validation: SPHERIC Test 2 (Kleefsman et al. 2005): 3-D dam break against a box.
 
 Runs cases/spheric_test2.toml (default dx = 0.02 m, t <= 2 s) and compares the gauges H1-H4 and the pressures
-P1-P4 (sampled at 1 kHz like the MARIN record) with the experiment. Writes validation/results/spheric_test2[_DX].png
+P1-P4 (sampled at 1 kHz like the MARIN record) with the experiment. Writes validation/results/spheric_test2.png
 and .json:
 
 * NMAE of H1-H4: mean |h_sim - h_exp| / max h_exp over 0 <= t <= t_end (target <= 5 % each)
@@ -115,7 +115,7 @@ def main() -> None:
     plot(axes, [m])
     fig.suptitle("SPHERIC Test 2 (Kleefsman et al. 2005)")
     m.pop("_probes")
-    save(f"spheric_test2_{args.dx}", fig, m, dpi=110)
+    save("spheric_test2", fig, m, dpi=110)
 
 
 if __name__ == "__main__":

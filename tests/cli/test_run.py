@@ -94,19 +94,23 @@ def test_nan_is_caught(tmp_path):
     check_run_folder(tmp_path / "nan")
 
 
-def test_particle_leaving_the_domain_is_removed_and_counted():
+@pytest.mark.parametrize("velocity, removed", [([-1e4, 0.0, 0.0], 1), ([0.0, 1e4, 0.0], 0)])
+def test_particle_leaving_the_domain_is_removed_and_counted(velocity, removed):
+    """Through the wall (x < 0) a particle leaves the domain and is removed and counted; above the open top it is
+    in flight and falls back, so it stays."""
     case = load_case(CASES / "dam_break_2d.toml", ["time.max_steps=10", "output.vtk=false"])
     sim = Simulation(case)
 
     def fling(s):
         if s.steps == 3:
             i = int(np.argmax(s.state.fluid))
-            s.state.vel[i] = [0.0, 1e4, 0.0]
+            s.state.vel[i] = velocity
 
     sim.hooks.append(fling)
     summary = sim.run()
     assert summary["status"] == "completed"
-    assert summary["removed_particles"] == 1 and summary["n_fluid"] == sim.fluid.n_fluid0 - 1
+    assert summary["removed_particles"] == removed and summary["n_fluid"] == sim.fluid.n_fluid0 - removed
+    assert summary["removed_outside_domain"] == removed
 
 
 def test_ctrl_c_stops_cleanly(tmp_path):

@@ -153,10 +153,12 @@ class Physics(Section):
     surface_floor: bool = _f(
         True, "free-surface and spray particles take no tension: their density is floored at rho0 (p >= 0), "
         "instead of being pulled apart towards the density limits")
-    scheme: Literal["delta_sph", "riemann"] = _f(
-        "delta_sph", "'delta_sph': delta-SPH density diffusion and Monaghan's artificial viscosity; 'riemann': the "
-        "low-dissipation linearised Riemann solver of Zhang, Hu & Adams (2017) in the momentum and continuity "
-        "equations (then density_diffusion and alpha are not used; laminar viscosity still applies)")
+    scheme: Literal["delta_sph", "riemann"] | None = _f(
+        None, "'riemann': the low-dissipation linearised Riemann solver of Zhang, Hu & Adams (2017) in the momentum "
+        "and continuity equations (density_diffusion and alpha are then not used); 'delta_sph': delta-SPH density "
+        "diffusion and Monaghan's artificial viscosity; default 'riemann' with viscosity = 'artificial' (water: "
+        "impact pressures 4-10x closer to experiments, see docs/validation.md), else 'delta_sph' (the laminar "
+        "flows were validated with it)")
     density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
     delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)
     density_limits: list[float] = _f(

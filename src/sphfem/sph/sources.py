@@ -59,7 +59,7 @@ class Rain:
     def emit(self, t0: float, t1: float) -> np.ndarray:
         """Positions (n, dim) of the drops created in [t0, t1]."""
         self.account += self.q * self.area * _active(self.src, t0, t1)
-        n = int(self.account / self.volume)
+        n = int(self.account / self.volume * (1.0 + 1e-9))  # the account is a long float sum: 119.9999... is 120
         if n == 0:
             return np.zeros((0, self.dim))
         self.account -= n * self.volume

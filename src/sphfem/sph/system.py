@@ -167,16 +167,18 @@ class FluidSystem:
             first += len(a.points)
         d = self.derived
         ph = case.physics
-        self.shifting = ph.shifting if ph.shifting is not None else ph.viscosity == "artificial"
+        water = ph.viscosity == "artificial"
+        self.shifting = ph.shifting if ph.shifting is not None else water
+        self.scheme = ph.scheme or ("riemann" if water else "delta_sph")
         fs_div = ph.free_surface_div if ph.free_surface_div is not None else FREE_SURFACE_DIV[d.dim]
         self.params = PairParams(
             dim=d.dim, kernel=KERNELS[ph.kernel], h=d.h, c0=d.c0,
             viscosity=VISCOSITY[ph.viscosity], alpha=ph.alpha,
-            delta=ph.delta if ph.density_diffusion and ph.scheme == "delta_sph" else 0.0,
+            delta=ph.delta if ph.density_diffusion and self.scheme == "delta_sph" else 0.0,
             gx=float(d.gravity[0]), gy=float(d.gravity[1]), gz=float(d.gravity[2]),
             hx=0.0, hy=float(d.gravity[1]) if d.dim == 2 else 0.0, hz=float(d.gravity[2]) if d.dim == 3 else 0.0,
             shifting=self.shifting, w_dx=float(kernel_w(KERNELS[ph.kernel], d.dx, d.h, d.dim)),
-            fs_div=fs_div, spray_div=SPRAY_DIV * d.dim, riemann=ph.scheme == "riemann",
+            fs_div=fs_div, spray_div=SPRAY_DIV * d.dim, riemann=self.scheme == "riemann",
         )
         self._surf = np.zeros(self.state.n, np.uint8)
         self._eos = EOS[ph.eos]
@@ -391,5 +393,6 @@ class FluidSystem:
 
     def resolved(self) -> dict:
         d = self.derived
-        return {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]]},
+        return {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]], "scheme": self.scheme,
+                            "shifting": self.shifting},
                 "particles": {"h_over_dx": self.case.h_over_dx, "stagger": self.case.stagger}}

@@ -37,6 +37,9 @@ own equation of state p = c0^2 (rho - rho0_phase).
   quadratic in their speed: impacts, not smooth flow), and the continuity equation v* = v_bar + (U* - U_bar) e_ij,
   U* - U_bar = (p_i - p_j)/(2 rho_bar c0), which adds rho_i sum_j V_j (p_i - p_j - p^H_ij) (x_ij . grad_i W_ij) /
   (|x_ij| rho_bar c0) (p^H_ij = rho0 g . x_ij: the hydrostatic part, left out as in Fourtakas et al. 2019).
+  Between fluid particles only: fluid-wall pairs keep Monaghan's artificial viscosity (along the pair direction
+  the Riemann dissipation brakes fluid sliding past a wall, and its continuity term trades density with dynamic
+  wall particles until the walls carry the fluid's weight).
 * particle shifting sums (Sun et al. 2017's delta-plus-SPH, after Lind et al. 2012), for the drift of the next step
   (:func:`sphfem.sph.integrator.kick_drift`): for each fluid particle
   g_i = sum_j [1 + R (W_ij / W(dx))^n] grad_i W_ij V_j over fluid and boundary neighbours (R = 0.2, n = 4), and its
@@ -214,10 +217,11 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
                             if fi == 1 and fj == 1:
                                 beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
                                 coef += beta * rho_bar * dun / (rhoi * rhoj)
-                            # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its hydrostatic part
-                            dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                            cont += vj * dph * f * r / (rho_bar * prm.c0)
-                        if prm.viscosity != LAMINAR and vdotr < 0.0 and not prm.riemann:
+                                # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
+                                # hydrostatic part
+                                dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                                cont += vj * dph * f * r / (rho_bar * prm.c0)
+                        if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
                             mu_ij = h * vdotr / (r2 + eta2)
                             coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
                         if prm.viscosity != ARTIFICIAL:
