@@ -15,13 +15,10 @@ Writes validation/results/buchner_2d.png and .json.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
-
-from sphfem.case import load_case
-from sphfem.simulation import Simulation
+from common import run_case
 
 HERE = Path(__file__).parent
 H, G, RHO = 0.6, 9.81, 1000.0
@@ -70,10 +67,8 @@ def metrics_of(t_star, p1, point) -> dict:
 
 def run(resolution: int, out: str, overrides=(), end: float = 1.8) -> dict:
     """Run the case at H/dx = resolution into ``out``; return the metrics (and the traces under '_trace')."""
-    case = load_case(HERE.parent / "cases" / "buchner_dam_break_2d.toml",
-                     [f"particles.dx={H / resolution}", f"time.end={end}", "output.interval=0.1", *overrides])
-    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
-    data = np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+    _, summary, data = run_case("buchner_dam_break_2d",
+                                [f"particles.dx={H / resolution}", f"time.end={end}", "output.interval=0.1", *overrides], out)
     t_star = data["t"] * np.sqrt(G / H)
     scale = RHO * G * H
     m = {"resolution_H_over_dx": resolution, "dx": H / resolution, "status": summary["status"],

@@ -14,3 +14,17 @@ def save(name: str, fig, metrics: dict, dpi: int = 120) -> None:
     fig.savefig(RESULTS / f"{name}.png", dpi=dpi)
     (RESULTS / f"{name}.json").write_text(json.dumps(metrics, indent=2) + "\n")
     print(json.dumps(metrics, indent=2))
+
+
+def run_case(name: str, overrides, out: str):
+    """Run cases/NAME.toml with ``overrides`` into ``out`` (a progress bar on a terminal); return (summary, probes)."""
+    import sys
+
+    import numpy as np
+
+    from sphfem.case import load_case
+    from sphfem.simulation import Simulation
+
+    case = load_case(Path(__file__).parents[1] / "cases" / f"{name}.toml", list(overrides))
+    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
+    return case, summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)

@@ -11,13 +11,10 @@ T range (target 3 %).
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
-
-from sphfem.case import load_case
-from sphfem.simulation import Simulation
+from common import run_case
 
 HERE = Path(__file__).parent
 A, G = 0.05715, 9.81
@@ -55,11 +52,9 @@ def metrics_of(t_star, z) -> dict:
 
 
 def run(resolution: int, out: str, overrides=()) -> dict:
-    case = load_case(HERE.parent / "cases" / "dam_break_2d.toml",
-                     [f"particles.dx={A / resolution}", f"time.end={T_END / np.sqrt(2 * G / A)}",
-                      "output.interval=0.05", *overrides])
-    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
-    data = np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+    case, summary, data = run_case("dam_break_2d", [f"particles.dx={A / resolution}",
+                                                     f"time.end={T_END / np.sqrt(2 * G / A)}", "output.interval=0.05",
+                                                     *overrides], out)
     t_star = data["t"] * np.sqrt(2 * G / A)
     z = data["front"] / A
     m = {"dx": case.particles.dx, "resolution_a_over_dx": resolution, "status": summary["status"],

@@ -14,13 +14,10 @@ and .json:
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
-
-from sphfem.case import load_case
-from sphfem.simulation import Simulation
+from common import run_case
 
 HERE = Path(__file__).parent
 MEAN_WINDOW = (0.5, 1.5)
@@ -64,10 +61,8 @@ def metrics_of(sim, ref) -> dict:
 
 
 def run(dx: float, out: str, overrides=(), end: float = 2.0) -> dict:
-    case = load_case(HERE.parent / "cases" / "spheric_test2.toml",
-                     [f"particles.dx={dx}", f"time.end={end}", "output.interval=0.1", *overrides])
-    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
-    sim = np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+    _, summary, sim = run_case("spheric_test2", [f"particles.dx={dx}", f"time.end={end}", "output.interval=0.1",
+                                                 *overrides], out)
     m = {"dx": dx, "status": summary["status"], "particles": summary["n_fluid"] + summary["n_boundary"],
          "removed_particles": summary["removed_particles"], "t_end": float(sim["t"][-1])}
     m.update(metrics_of(sim, reference()))

@@ -21,17 +21,57 @@ def metrics(name: str) -> dict:
     return json.loads((ROOT / "validation" / "results" / f"{name}.json").read_text())
 
 
-def test_dam_break_2d():
-    run_script("validation/dam_break_2d.py")
-    m = metrics("dam_break_2d")
-    assert m["rms_rel_martin_moyce_T_le_3"] < 0.10  # the issue's target; measured 0.139 (see README)
+def test_dam_break_2d_convergence():
+    """Issue 9: the RMS of Z(T) for T <= 3 does not grow from a/20 to a/40, against both data sets; the late front
+    speed within 3 % of Martin & Moyce's. Measured: it grows (see docs/validation.md) -- this test fails."""
+    run_script("validation/convergence.py", "dam_break")
+    rows = metrics("convergence_dam_break")["rows"]
+    for key in ("rms_rel_martin_moyce_T_le_3", "rms_rel_koshizuka_oka_T_le_3"):
+        assert rows[-1][key] <= rows[0][key]
+    assert abs(rows[-1]["front_speed_rel_err"]) < 0.03
+
+
+def test_buchner_2d():
+    """Issue 9, at the shipped H/dx = 100: P1 peak within 20 %, arrival within 2 % of t sqrt(g/H), the
+    quasi-static mean within 10 %."""
+    run_script("validation/buchner_2d.py")
+    m = metrics("buchner_2d")
+    assert m["removed_particles"] == 0
+    assert abs(m["P1_peak_rel_err"]) < 0.20
+    assert abs(m["P1_arrival_rel_err"]) < 0.02
+    assert abs(m["P1_quasi_static_rel_err"]) < 0.10
+
+
+def test_removals():
+    """Issue 9: at most 0.1 % of the fluid removed in the shipped 2-D cases run to their end (the dam break to
+    t = 5 s), none for density."""
+    run_script("validation/removals.py")
+    for name, m in metrics("removals").items():
+        assert m["status"] == "completed", name
+        assert m["removed_fraction"] <= 0.001, name
+        assert m["removed_bad_density"] == 0, name
+
+
+def test_paper_elastic_obstacle_starts_at_rest():
+    """Issue 9: the paper's elastic obstacle stands within 1 % of its static top displacement and von Mises stress
+    until the water arrives."""
+    run_script("validation/paper_elastic_3d.py", "--end", "0.45", "--name", "paper_elastic_3d_start")
+    m = metrics("paper_elastic_3d_start")
+    assert m["top_displacement_max_rel_change_before_contact"] < 0.01
+    assert m["vm_max_max_rel_change_before_contact"] < 0.01
 
 
 def test_spheric_test2():
+    """Issue 9, at dx = 0.02: P1 (1 kHz) peak within 30 % of 11.2 kPa, its arrival within 10 ms of 0.394 s, the mean
+    over 0.5-1.5 s within 15 %; NMAE of H1-H4 each <= 5 %; no sample below -5 kPa at P1-P4."""
     run_script("validation/spheric_test2.py")
     m = metrics("spheric_test2")
-    assert m["nmae_H2"] < 0.10 and m["nmae_H4"] < 0.10
-    assert m["P1_peak_5ms_average_Pa"] == pytest.approx(11.2e3, rel=0.3)  # measured 41.5 kPa at dx = 0.025
+    assert abs(m["P1_peak_rel_err"]) < 0.30
+    assert abs(m["P1_arrival_err_s"]) < 0.010
+    assert abs(m["P1_mean_rel_err"]) < 0.15
+    for k in (1, 2, 3, 4):
+        assert m[f"nmae_H{k}"] <= 0.05
+    assert m["P1_P4_min_Pa"] >= -5e3
 
 
 def test_turek_hron_csm3():

@@ -29,7 +29,6 @@ from .assembly import (
 from .dynamics import max_frequency, solve_static, stable_dt
 from .materials import MATERIALS, NEO_HOOKEAN, cauchy, lame
 
-
 SETTLE_ITERATIONS = 30
 SETTLE_TOL = 1e-9  # residual / largest load of the initial equilibrium
 

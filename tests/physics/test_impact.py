@@ -1,0 +1,60 @@
+"""Impact loads: the Buchner (2002) wall-pressure dam break at test resolution, modified DBC walls at rest."""
+
+import numpy as np
+import pytest
+
+from sphfem.sph.boundary import box_ghosts, tank_ghosts
+from tests.conftest import REFERENCE
+
+H, G, RHO = 0.6, 9.81, 1000.0
+
+
+def test_buchner_wall_pressure_coarse(run_case):
+    """H/dx = 25 to t sqrt(g/H) = 5, P1 on its 9 mm face at 1 kHz: nothing removed; the sensor wets within 8 % of
+    the measured time (measured +5.6 %). Not met at this resolution and guarded against regression: the first peak
+    is 2.7x the measured one (guard 3x) and the quasi-static pressure 40 % low (guard 50 %); docs/validation.md
+    has the finer runs."""
+    summary, probes, _ = run_case("buchner_dam_break_2d.toml", f"particles.dx={H / 25}",
+                                  f"time.end={5.0 / np.sqrt(G / H)}", "output.vtk=false")
+    assert summary["status"] == "completed" and summary["removed_particles"] == 0
+    ref = np.loadtxt(REFERENCE / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
+    t = probes["t"] * np.sqrt(G / H)
+    p = probes["P1"] / (RHO * G * H)
+    wet, wet_ref = t[np.argmax(p > 0.1)], np.interp(0.1, ref[:20, 1], ref[:20, 0])
+    assert abs(wet / wet_ref - 1.0) < 0.08
+    peak = p[(t > 2.3) & (t < 3.6)].max()
+    assert peak < 3.0 * ref[(ref[:, 0] > 2.3) & (ref[:, 0] < 3.6), 1].max()
+    quasi = np.interp(np.linspace(3.3, 5.0, 200), t, p).mean()
+    assert abs(quasi / np.interp(np.linspace(3.3, 5.0, 200), ref[:, 0], ref[:, 1]).mean() - 1.0) < 0.5
+    # the instantaneous point value is kept beside the sensor
+    assert "P1_point" in probes and np.max(np.abs(probes["P1_point"])) > 0
+
+
+def test_hydrostatic_2d_mdbc(run_case):
+    """First-order modified DBC (tank walls): hydrostatic within 3 %, at rest, the fluid dx/2 from the walls
+    (measured +0.7 % at the floor, +1.2 % at half depth, max speed 0.09 % of sqrt(gH))."""
+    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false",
+                                    'physics.wall_pressure="mdbc"')
+    assert summary["status"] == "completed" and summary["removed_particles"] == 0
+    dx, depth = 0.02, 1.0
+    sel = probes["t"] >= 1.5
+    assert probes["p_bottom"][sel].mean() == pytest.approx(RHO * G * (depth - dx / 2), rel=0.03)
+    assert probes["p_mid"][sel].mean() == pytest.approx(RHO * G * depth / 2, rel=0.03)
+    s = sim.state
+    fl = s.fluid == 1
+    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * depth)
+    assert s.pos[fl, 1].min() > 0.3 * dx and s.pos[fl, 0].min() > 0.3 * dx and s.pos[fl, 0].max() < 1.0 - 0.3 * dx
+
+
+def test_ghost_nodes():
+    """Mirror images: behind a tank face through that face (through the corner behind two); inside a box through
+    its nearest face, through the edge at a tie, never through a face that stands on a tank wall."""
+    mirrored = np.array([[True, True], [True, False]])
+    x = np.array([[-0.01, 0.5, 0], [0.3, -0.02, 0], [-0.01, -0.03, 0], [1.02, 0.4, 0]])
+    g = tank_ghosts(x, [1.0, 0.6], mirrored, 2)
+    np.testing.assert_allclose(g, [[0.01, 0.5, 0], [0.3, 0.02, 0], [0.01, 0.03, 0], [0.98, 0.4, 0]])
+    # a box on the floor from x = 0.4 to 0.5, up to y = 0.1: its floor face is the tank's, so never a mirror
+    box = box_ghosts(np.array([[0.405, 0.05, 0], [0.45, 0.095, 0], [0.405, 0.095, 0], [0.48, 0.004, 0]]),
+                     [0.4, 0.0], [0.5, 0.1], [1.0, 0.6], 2, 1e-4)
+    np.testing.assert_allclose(box, [[0.395, 0.05, 0], [0.45, 0.105, 0], [0.395, 0.105, 0], [0.52, 0.004, 0]],
+                               atol=1e-12)
