@@ -56,10 +56,11 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gam
     for i in nb.prange(pos.shape[0]):
         rho[i] += half * drho[i]
         r0 = rho0[phase[i]]
-        if surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY) and rho[i] < r0:
+        floor = surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY)
+        if floor and rho[i] < r0:
             rho[i] = r0
         r = rho[i] + half * drho[i]
-        if surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY) and r < r0:
+        if floor and r < r0:
             r = r0
         if fluid[i] == 1:
             f = KEEP

@@ -140,7 +140,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     hi = np.zeros(3)
     lo[:dim] = -pad
     hi[:dim] = np.asarray(size) + pad
-    hi[dim - 1] = (1.0 if case.tank.lid else 2.0) * size[-1] + pad  # open top: room for splashes
+    # open top: cells for splashes up to twice the tank height (above, a particle in flight is binned in the top row)
+    hi[dim - 1] = (1.0 if case.tank.lid else 2.0) * size[-1] + pad
     per = np.zeros(3, dtype=np.uint8)
     per[:dim] = periodic
     for a in range(dim):

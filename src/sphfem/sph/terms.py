@@ -68,8 +68,7 @@ from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
 from .neighbours import axis_cell, cell_of, x_segment, x_segments
 
-SHIFT_R = 0.2  # Sun et al. (2017): the anti-clumping term R (W_ij / W(dx))^n
-SHIFT_N = 4
+SHIFT_R = 0.2  # Sun et al. (2017): the anti-clumping term R (W_ij / W(dx))^n, n = 4
 RIEMANN_LIMITER = 3.0  # Zhang, Hu & Adams (2017): beta = min(3 max(U_L - U_R, 0), c0)
 ARTIFICIAL = 0
 LAMINAR = 1
@@ -209,18 +208,17 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
                             coef = (pi + p[j]) / (rhoi * rhoj)
                         else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
                             coef = (max(pi, 0.0) + max(p[j], 0.0)) / (rhoi * rhoj)
-                        if prm.riemann:
+                        if prm.riemann and fi == 1 and fj == 1:
                             # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
                             # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
                             rho_bar = 0.5 * (rhoi + rhoj)
                             dun = -vdotr / r
-                            if fi == 1 and fj == 1:
-                                beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
-                                coef += beta * rho_bar * dun / (rhoi * rhoj)
-                                # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
-                                # hydrostatic part
-                                dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                                cont += vj * dph * f * r / (rho_bar * prm.c0)
+                            beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
+                            coef += beta * rho_bar * dun / (rhoi * rhoj)
+                            # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
+                            # hydrostatic part
+                            dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                            cont += vj * dph * f * r / (rho_bar * prm.c0)
                         if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
                             mu_ij = h * vdotr / (r2 + eta2)
                             coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
