@@ -95,6 +95,8 @@ def cmd_check(args) -> int:
         lines.append(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
         lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
         lines.append(f"c0          {d.c0:.6g} m/s")
+        lines.append(f"scheme      {ph.resolved_scheme}, shifting {'on' if ph.resolved_shifting else 'off'}, "
+                     f"walls {ph.wall_pressure}")
         lines += [f"material    {line}" for line in _material_lines(case)]
         for src in case.source:
             lines.append(f"source      {src.name}: {src.kind}")

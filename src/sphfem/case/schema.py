@@ -171,6 +171,20 @@ class Physics(Section):
     )
 
 
+    @property
+    def water(self) -> bool:
+        """No laminar viscosity: the defaults of water apply (the Riemann scheme, shifting)."""
+        return self.viscosity == "artificial"
+
+    @property
+    def resolved_scheme(self) -> str:
+        return self.scheme or ("riemann" if self.water else "delta_sph")
+
+    @property
+    def resolved_shifting(self) -> bool:
+        return self.shifting if self.shifting is not None else self.water
+
+
 class Time(Section):
     end: float = _f(..., "simulated end time", "s", gt=0.0)
     cfl: float = _f(0.2, "Courant number of the time step", "", gt=0.0, le=1.0)

@@ -168,9 +168,8 @@ class FluidSystem:
             first += len(a.points)
         d = self.derived
         ph = case.physics
-        water = ph.viscosity == "artificial"
-        self.shifting = ph.shifting if ph.shifting is not None else water
-        self.scheme = ph.scheme or ("riemann" if water else "delta_sph")
+        self.shifting = ph.resolved_shifting
+        self.scheme = ph.resolved_scheme
         fs_div = ph.free_surface_div if ph.free_surface_div is not None else FREE_SURFACE_DIV[d.dim]
         self.params = PairParams(
             dim=d.dim, kernel=KERNELS[ph.kernel], h=d.h, c0=d.c0,
