@@ -1,6 +1,6 @@
 """Pressure of the wall and obstacle particles.
 
-dynamic (default before mdbc)
+dynamic (default)
     Dynamic boundary conditions (Crespo, Gómez-Gesteira & Dalrymple 2007): the wall particles' density follows
     the continuity equation and their pressure the equation of state (rho >= rho0). Simple and robust, but the
     fluid stands off the wall by about h, where the pressures balance: under gravity, a thin viscous layer then
