@@ -58,3 +58,25 @@ def test_ghost_nodes():
                      [0.4, 0.0], [0.5, 0.1], [1.0, 0.6], 2, 1e-4)
     np.testing.assert_allclose(box, [[0.395, 0.05, 0], [0.45, 0.105, 0], [0.395, 0.105, 0], [0.52, 0.004, 0]],
                                atol=1e-12)
+
+
+def test_fem_ghosts_mirror_through_the_surface():
+    """An FEM body's boundary particles mirror through the nearest point of its surface (faces on the tank walls
+    left out): every ghost lies outside the body, as far outside as the particle is inside."""
+    from sphfem.case import load_case
+    from sphfem.coupling.surface import locate, surface_distance
+    from sphfem.simulation import Simulation
+    from tests.conftest import CASES
+
+    sim = Simulation(load_case(CASES / "hydrostatic_plate_2d.toml", ['physics.wall_pressure="mdbc"']))
+    c = sim.couplings[0]
+    rows, ghost = c.ghosts(sim.state)
+    mesh, dx = c.body.mesh, 0.025
+    x = sim.state.pos[rows, :2]
+    elem, _ = locate(mesh, ghost[:, :2], tol=-1e-9)
+    assert np.all(elem < 0)
+    depth = surface_distance(mesh, x, dx)
+    # the plate spans the tank (x in [0, 1]): its end faces stand on the walls, so every ghost is above or below it
+    outside = np.minimum(np.abs(ghost[:, 1] - 0.35), np.abs(ghost[:, 1] - 0.3))
+    np.testing.assert_allclose(outside, np.minimum(np.abs(x[:, 1] - 0.35), np.abs(x[:, 1] - 0.3)), atol=dx / 8)
+    assert np.all(depth <= outside + dx / 8)

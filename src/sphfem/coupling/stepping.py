@@ -42,6 +42,18 @@ class Coupling:
         a = self.attachment
         spread(a.nodes, a.weights, self._f, self._ident, self.body.f_coupling)
 
+    def ghosts(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """Rows of the body's boundary particles and their ghost nodes (n, 3): each particle's mirror image through
+        its anchor, the nearest point of the body's current surface (modified DBC, :mod:`sphfem.sph.boundary`)."""
+        a = self.attachment
+        b = self.body
+        x = np.zeros((len(self.pids), 3))
+        interpolate(a.anchor_nodes, a.anchor_weights, b.mesh.points + b.u, self._ident, x)
+        r = self.rows
+        ghost = state.pos[r].copy()
+        ghost[:, : b.dim] = 2.0 * x[:, : b.dim] - state.pos[r, : b.dim]
+        return r, ghost
+
     def move_particles(self, state, dt: float) -> None:
         """Boundary particles to the body's current surface; velocity (x_new - x_old) / dt."""
         a = self.attachment

@@ -25,11 +25,16 @@ class Attachment:
     points (nb, dim) m -- reference positions
     nodes  (nb, nodes_per_element) int64 -- the element's nodes
     weights (nb, nodes_per_element) -- shape functions N_a(xi); each row sums to 1
+    anchor_nodes, anchor_weights (nb, nodes_per_element) -- the same for each particle's nearest point on the
+        body's surface (faces lying on a tank wall left out): its mirror image through that point is its ghost
+        node for modified dynamic boundary conditions (:mod:`sphfem.sph.boundary`)
     """
 
     points: np.ndarray
     nodes: np.ndarray
     weights: np.ndarray
+    anchor_nodes: np.ndarray
+    anchor_weights: np.ndarray
 
 
 def locate(mesh: Mesh, points: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
@@ -57,11 +62,10 @@ def locate(mesh: Mesh, points: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarr
     return elem, xi
 
 
-def surface_distance(mesh: Mesh, points: np.ndarray, spacing: float) -> np.ndarray:
-    """Distance from each point to the mesh boundary, to within ``spacing`` / 8 (dense boundary samples)."""
+def surface_samples(mesh: Mesh, spacing: float) -> np.ndarray:
+    """Dense points (n, dim) on the mesh boundary, at most ``spacing`` / 8 apart along each facet edge."""
     facets = boundary_facets(mesh)[:, : mesh.dim]
     c = mesh.points[facets]
-    samples = []
     n = max(2, int(np.ceil(np.max(np.linalg.norm(c[:, 1] - c[:, 0], axis=1)) / (spacing / 8))) + 1)
     s = np.linspace(0, 1, n)
     if mesh.dim == 2:
@@ -71,11 +75,36 @@ def surface_distance(mesh: Mesh, points: np.ndarray, spacing: float) -> np.ndarr
         keep = a + b <= 1
         a, b = a[keep], b[keep]
         samples = c[:, None, 0] + a[None, :, None] * (c[:, None, 1] - c[:, None, 0]) + b[None, :, None] * (c[:, None, 2] - c[:, None, 0])
-    d, _ = cKDTree(samples.reshape(-1, mesh.dim)).query(points)
+    return samples.reshape(-1, mesh.dim)
+
+
+def surface_distance(mesh: Mesh, points: np.ndarray, spacing: float) -> np.ndarray:
+    """Distance from each point to the mesh boundary, to within ``spacing`` / 8 (dense boundary samples)."""
+    d, _ = cKDTree(surface_samples(mesh, spacing)).query(points)
     return d
 
 
-def seed(mesh: Mesh, dx: float, layers: int) -> Attachment:
+def surface_anchors(mesh: Mesh, points: np.ndarray, spacing: float, tank_size=None) -> tuple[np.ndarray, np.ndarray]:
+    """The nearest point on the body's surface to each point (within ``spacing`` / 8), as (nodes, weights) of the
+    element holding it; surface points on a face of the tank [0, tank_size] are left out (a body standing on the
+    floor has no fluid beyond its base)."""
+    samples = surface_samples(mesh, spacing)
+    if tank_size is not None:
+        tol = 1e-6 * spacing
+        size = np.asarray(tank_size, float)
+        on_tank = np.any((np.abs(samples) < tol) | (np.abs(samples - size) < tol), axis=1)
+        if not on_tank.all():
+            samples = samples[~on_tank]
+    _, k = cKDTree(samples).query(points)
+    near = samples[k]
+    elem, xi = locate(mesh, near, tol=1e-8)
+    if np.any(elem < 0):  # round-off on the surface: the nearest element
+        elem[elem < 0], xi[elem < 0] = locate(mesh, near[elem < 0], tol=1e-5)
+    weights = np.stack([mesh.element.shape(x) for x in xi]) if len(xi) else np.zeros((0, mesh.element.nodes))
+    return mesh.cells[elem], weights
+
+
+def seed(mesh: Mesh, dx: float, layers: int, tank_size=None) -> Attachment:
     lo = mesh.points.min(axis=0)
     hi = mesh.points.max(axis=0)
     pts = grid_points(*[axis_points(a, b, dx, False) for a, b in zip(lo, hi)])
@@ -85,4 +114,5 @@ def seed(mesh: Mesh, dx: float, layers: int) -> Attachment:
     near = depth < layers * dx
     pts, elem, xi = pts[near], elem[near], xi[near]
     weights = np.stack([mesh.element.shape(x) for x in xi]) if len(xi) else np.zeros((0, mesh.element.nodes))
-    return Attachment(pts, mesh.cells[elem], weights)
+    anchor_nodes, anchor_weights = surface_anchors(mesh, pts, dx, tank_size)
+    return Attachment(pts, mesh.cells[elem], weights, anchor_nodes, anchor_weights)

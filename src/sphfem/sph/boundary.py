@@ -13,7 +13,7 @@ mirror
     corner), plus the hydrostatic difference rho g . (x_wall - x_ghost), and the density of that pressure; with no
     fluid near the ghost its pressure is 0. The fluid then rests about dx/2 from the face.
 mdbc
-    English et al. (2022)'s mDBC at first order, for tank walls and box obstacles: the pressure and its gradient
+    English et al. (2022)'s mDBC at first order, for tank walls, box obstacles and FEM bodies: the pressure and its gradient
     at the ghost node from the first-order corrected interpolation (Liu & Liu 2006), p_w = p_g + (x_w - x_g) .
     grad p_g, and the density of that pressure. (The pressure is extrapolated rather than the density, which
     English et al. use: for one fluid with the linear equation of state the two are the same, and with several
@@ -67,11 +67,14 @@ def box_ghosts(x: np.ndarray, lo, hi, size, dim: int, tol: float) -> np.ndarray:
 
 
 class WallPressure:
-    """Sets ``p`` and ``rho`` of the tank-wall particles (and, for 'mdbc', obstacle particles) before each pair pass."""
+    """Sets ``p`` and ``rho`` of the tank-wall particles (and, for 'mdbc', obstacle and FEM particles) before each
+    pair pass."""
 
     def __init__(self, mode: str, size, mirrored: np.ndarray, boxes, dim: int, dx: float, gravity: np.ndarray,
-                 eid: int, rho0_wall: float, c0: float, gamma: float):
+                 eid: int, rho0_wall: float, c0: float, gamma: float, couplings=()):
         self.mode = mode
+        # FEM bodies (mdbc): their couplings give each boundary particle's ghost through the body's current surface
+        self.couplings = list(couplings) if mode == "mdbc" else []
         self.size = np.asarray(size, float)
         self.mirrored = mirrored
         self.boxes = boxes if mode == "mdbc" else []  # (lo, hi) of each rigid obstacle, body id = index
@@ -84,6 +87,8 @@ class WallPressure:
         wall = (s.fluid == 0) & (s.face >= 0)
         if self.boxes:
             wall |= (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
+        for c in self.couplings:
+            wall[c.rows] = True
         return wall
 
     def ghosts(self, s, index: np.ndarray) -> np.ndarray:
@@ -94,6 +99,13 @@ class WallPressure:
             sel = (body == k) & (s.face[index] < 0)
             if sel.any():
                 ghost[sel] = box_ghosts(x[sel], lo, hi, self.size, self.dim, 0.01 * self.dx)
+        if self.couplings:
+            where = np.full(s.n, -1, dtype=np.int64)  # row -> position in ``index``
+            where[index] = np.arange(index.size)
+            for c in self.couplings:
+                rows, g = c.ghosts(s)
+                k = where[rows]
+                ghost[k[k >= 0]] = g[k >= 0]
         return ghost
 
     def update(self, s, cells, kernel: int, h: float, everywhere: bool = False) -> None:

@@ -156,7 +156,7 @@ class FluidSystem:
     def __init__(self, case: Case, solids=()):
         self.case = case
         layers = case.particles.boundary_layers
-        attachments = [seed(b.mesh, case.particles.dx, layers) for b in solids]
+        attachments = [seed(b.mesh, case.particles.dx, layers, case.tank.size) for b in solids]
         n_obst = len(case.obstacle)
         self.state, self.derived = build_particles(
             case, [(a.points, n_obst + k) for k, a in enumerate(attachments)])
@@ -216,7 +216,7 @@ class FluidSystem:
         if ph.wall_pressure != "dynamic":
             self.walls = WallPressure(ph.wall_pressure, case.tank.size, mirrored,
                                       [(o.min, o.max) for o in case.obstacle], d.dim, d.dx, d.gravity, self._eos,
-                                      ph.rho0, d.c0, ph.gamma)
+                                      ph.rho0, d.c0, ph.gamma, self.couplings)
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
