@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from common import run_case
+from common import run_case, save_run
 
 HERE = Path(__file__).parent
 H, G, RHO = 0.6, 9.81, 1000.0
@@ -91,24 +91,14 @@ def plot(ax, results: list[dict]) -> None:
 
 
 def main() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from common import save
-
     ap = argparse.ArgumentParser()
     ap.add_argument("--resolution", type=int, default=100, help="H / dx")
     ap.add_argument("--out", default=None)
     ap.add_argument("--end", type=float, default=1.8)
     ap.add_argument("--set", action="append", default=[], help="case override KEY=VALUE")
     args = ap.parse_args()
-    out = args.out or f"runs/validation_buchner_{args.resolution}"
-    m = run(args.resolution, out, args.set, args.end)
-    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
-    plot(ax, [m])
-    m.pop("_trace")
-    save("buchner_2d", fig, m, dpi=130)
+    m = run(args.resolution, args.out or f"runs/validation_buchner_{args.resolution}", args.set, args.end)
+    save_run("buchner_2d", plot, m, figsize=(7, 4.2))
 
 
 if __name__ == "__main__":

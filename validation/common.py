@@ -28,3 +28,15 @@ def run_case(name: str, overrides, out: str):
     case = load_case(Path(__file__).parents[1] / "cases" / f"{name}.toml", list(overrides))
     summary = Simulation(case, out).run(progress=sys.stderr.isatty())
     return case, summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+
+
+def save_run(name: str, plot, metrics: dict, figsize=(6.4, 4.4), dpi: int = 130) -> None:
+    """One run's figure (``plot(ax, [metrics])``) and metrics (keys starting with '_' are traces, not saved)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=figsize, constrained_layout=True)
+    plot(ax, [metrics])
+    save(name, fig, {k: v for k, v in metrics.items() if not k.startswith("_")}, dpi=dpi)

@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from common import run_case
+from common import run_case, save_run
 
 HERE = Path(__file__).parent
 A, G = 0.05715, 9.81
@@ -81,22 +81,12 @@ def plot(ax, results: list[dict]) -> None:
 
 
 def main() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from common import save
-
     ap = argparse.ArgumentParser()
     ap.add_argument("--resolution", type=int, default=40, help="particles across the column width a")
     ap.add_argument("--out", default="runs/validation_dam_break_2d")
     ap.add_argument("--set", action="append", default=[], help="case override KEY=VALUE")
     args = ap.parse_args()
-    m = run(args.resolution, args.out, args.set)
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
-    plot(ax, [m])
-    m.pop("_trace")
-    save("dam_break_2d", fig, m, dpi=150)
+    save_run("dam_break_2d", plot, run(args.resolution, args.out, args.set), dpi=150)
 
 
 if __name__ == "__main__":
