@@ -20,6 +20,7 @@ Writes validation/results/<name>.png and <name>.json.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -37,7 +38,7 @@ HERE = Path(__file__).parent
 
 def run(case_name: str, overrides: list[str], out: str):
     case = load_case(HERE.parent / "cases" / case_name, overrides)
-    summary = Simulation(case, out).run(progress=True)
+    summary = Simulation(case, out).run(progress=sys.stderr.isatty())
     return summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
 
 
