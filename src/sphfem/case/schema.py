@@ -157,7 +157,7 @@ class Physics(Section):
         None, "'riemann': the low-dissipation linearised Riemann solver of Zhang, Hu & Adams (2017) in the momentum "
         "and continuity equations (density_diffusion and alpha are then not used); 'delta_sph': delta-SPH density "
         "diffusion and Monaghan's artificial viscosity; default 'riemann' with viscosity = 'artificial' (water: "
-        "impact pressures 4-10x closer to experiments, see docs/validation.md), else 'delta_sph' (the laminar "
+        "lower impact-pressure overshoot than delta-SPH, see docs/method.md), else 'delta_sph' (the laminar "
         "flows were validated with it)")
     density_diffusion: bool = _f(True, "delta-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019)")
     delta: float = _f(0.1, "density diffusion coefficient", "", ge=0.0, le=1.0)

@@ -17,8 +17,8 @@ import numpy as np
 SAMPLES_ACROSS_DX = 4  # face points per particle spacing (at least 3 across the face)
 
 
-def box_faces(case) -> list[tuple[str, int, float, float, np.ndarray, np.ndarray]]:
-    """Every wall and obstacle face: (label, axis, position, normal sign into the fluid, extent lo, extent hi)."""
+def box_faces(case) -> list[tuple[int, float, float, np.ndarray, np.ndarray]]:
+    """Every wall and obstacle face: (axis, position, normal sign into the fluid, extent lo, extent hi)."""
     dim = case.dim
     size = np.asarray(case.tank.size, float)
     per = case.tank.periodic or [False] * dim
@@ -26,14 +26,14 @@ def box_faces(case) -> list[tuple[str, int, float, float, np.ndarray, np.ndarray
     for a in range(dim):
         if per[a]:
             continue
-        faces.append((f"tank face {'xyz'[a]} = 0", a, 0.0, 1.0, np.zeros(dim), size))
+        faces.append((a, 0.0, 1.0, np.zeros(dim), size))
         if a < dim - 1 or case.tank.lid:
-            faces.append((f"tank face {'xyz'[a]} = {size[a]:g}", a, float(size[a]), -1.0, np.zeros(dim), size))
+            faces.append((a, float(size[a]), -1.0, np.zeros(dim), size))
     for o in case.obstacle:
         lo, hi = np.asarray(o.min, float), np.asarray(o.max, float)
         for a in range(dim):
-            faces.append((f"obstacle {o.name!r} face {'xyz'[a]} = {lo[a]:g}", a, float(lo[a]), -1.0, lo, hi))
-            faces.append((f"obstacle {o.name!r} face {'xyz'[a]} = {hi[a]:g}", a, float(hi[a]), 1.0, lo, hi))
+            faces.append((a, float(lo[a]), -1.0, lo, hi))
+            faces.append((a, float(hi[a]), 1.0, lo, hi))
     return faces
 
 
@@ -41,7 +41,7 @@ def find_face(case, position) -> tuple[int, float] | None:
     """(axis, normal sign) of the wall or obstacle face the point lies on (within dx/4), or None."""
     x = np.asarray(position, float)
     tol = 0.25 * case.particles.dx
-    for _, a, c, sign, lo, hi in box_faces(case):
+    for a, c, sign, lo, hi in box_faces(case):
         others = [b for b in range(case.dim) if b != a]
         if abs(x[a] - c) <= tol and all(lo[b] - tol <= x[b] <= hi[b] + tol for b in others):
             return a, sign

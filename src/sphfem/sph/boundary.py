@@ -13,14 +13,17 @@ mirror
     corner), plus the hydrostatic difference rho g . (x_wall - x_ghost), and the density of that pressure; with no
     fluid near the ghost its pressure is 0. The fluid then rests about dx/2 from the face.
 mdbc
-    English et al. (2022)'s mDBC at first order, for tank walls, box obstacles and FEM bodies: the pressure and its gradient
-    at the ghost node from the first-order corrected interpolation (Liu & Liu 2006), p_w = p_g + (x_w - x_g) .
-    grad p_g, and the density of that pressure. (The pressure is extrapolated rather than the density, which
-    English et al. use: for one fluid with the linear equation of state the two are the same, and with several
-    phases the pressure is continuous across their interface while the density jumps.) Where the moment matrix is
-    near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value above is used.
-    An obstacle particle's ghost is its mirror image across the box's nearest face(s) (not those lying on a tank
-    wall). Pressures are floored at 0: a wall does not pull the fluid. FEM bodies keep dynamic particles.
+    English et al. (2022)'s mDBC at first order, for tank walls, box obstacles and FEM bodies: the pressure and
+    its gradient at the ghost node from the first-order corrected interpolation (Liu & Liu 2006),
+    p_w = p_g + (x_w - x_g) . grad p_g, and the density of that pressure. (The pressure is extrapolated rather than
+    the density, which English et al. use: for one fluid with the linear equation of state the two are the same,
+    and with several phases the pressure is continuous across their interface while the density jumps.) Where the
+    moment matrix is near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value
+    above is used. An obstacle particle's ghost is its mirror image across the box's nearest face(s) (not those
+    lying on a tank wall); an FEM body's particle mirrors through the nearest point of the body's current surface
+    (its anchor, :mod:`sphfem.coupling.surface`; faces on a tank wall left out). Pressures are floored at 0: a
+    wall does not pull the fluid. Where the ghost sees almost no fluid (a drop or a thin sheet striking a dry
+    wall) the particle keeps its dynamic (continuity) pressure: a pressure of 0 there lets drops through the wall.
 """
 
 from __future__ import annotations
