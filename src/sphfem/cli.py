@@ -1,6 +1,8 @@
-"""Command line: ``sphfem run | check | bench``. Parsing and printing only; the physics lives elsewhere.
+"""Command line: ``sphfem run | resume | check | bench``. Parsing and printing only; the physics lives elsewhere.
 
-Exit status: 0 done, 2 bad input (one line on stderr), 3 the run went unstable, 130 interrupted (Ctrl-C).
+Exit status: 0 done, 2 bad input (one line on stderr), 3 the run went unstable, 4 the output could not be written
+(unwritable folder, full disk, a folder holding other results), 70 an internal error (a bug: please report it;
+``SPHFEM_TRACEBACK=1`` shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -8,11 +10,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import shutil
 import sys
+import tomllib
 from importlib import resources
 from pathlib import Path
 
 from .case.load import CaseError, load_case
+from .errors import OutputError
+
+# what a run writes into its folder (``--overwrite`` removes these first, and only these)
+RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "checkpoint.h5", "vtk")
 
 # particle-steps per second assumed by `sphfem check` for its run-time estimate (2-core machine, see benchmarks/)
 ESTIMATE_RATE = 1.0e6
@@ -44,23 +53,81 @@ def _out_dir(path: str | None, case_path: str | None) -> Path:
     return out
 
 
+def _held_results(out: Path) -> list[str]:
+    return [name for name in RESULTS if (out / name).exists()]
+
+
+def _title_of(out: Path) -> str:
+    try:
+        return repr(tomllib.loads((out / "case.resolved.toml").read_text()).get("title", "?"))
+    except (OSError, ValueError):
+        return "another run"
+
+
+def _prepare_out(out: Path, overwrite: bool) -> None:
+    """Refuse a folder holding a run's results unless ``overwrite`` (then remove those results, nothing else)."""
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out}: is a file, not a folder")
+    held = _held_results(out) if out.is_dir() else []
+    if not held:
+        return
+    if not overwrite:
+        raise OutputError(f"--out {out}: holds the results of {_title_of(out)} ({', '.join(held)}); use --overwrite "
+                          "to replace them, --resume to continue that run, or another folder")
+    try:
+        for name in held:
+            path = out / name
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+    except OSError as exc:
+        raise OutputError(f"--overwrite: cannot remove {exc.filename}: {exc.strerror}") from None
+
+
+def _run(sim, out: Path, quiet: bool) -> int:
+    summary = sim.run(progress=not quiet, echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
+    status = summary["status"]
+    if status.startswith("unstable"):
+        print(f"sphfem: run stopped: {status}; the last good output is kept in {out}", file=sys.stderr)
+        return 3
+    if status.startswith("output failed"):
+        print(f"sphfem: error: {status}; the last good files are kept", file=sys.stderr)
+        return 4
+    if status.startswith("interrupted"):
+        if sim.checkpoints["t"] is not None:
+            print(f"sphfem: checkpoint at t = {sim.checkpoints['t']:.6g} s; go on with: sphfem resume {out}",
+                  file=sys.stderr)
+        return 143 if "SIGTERM" in status else 130
+    return 0
+
+
 def cmd_run(args) -> int:
     case = _load(args.case, args.set)
     out = _out_dir(args.out, args.case)
     from .simulation import Simulation
 
+    if args.resume:
+        if args.overwrite:
+            return _err("--resume and --overwrite: choose one")
+        sim = Simulation.resume(out, case=case)
+        print(f"sphfem: {case.title}: resuming {out} at t = {sim.t:.6g} s (step {sim.steps})", file=sys.stderr)
+        return _run(sim, out, args.quiet)
+    _prepare_out(out, args.overwrite)
     print(f"sphfem: {case.title} -> {out}", file=sys.stderr)
     for line in _material_lines(case):
         print(f"sphfem: material {line}", file=sys.stderr)
     sim = Simulation(case, out, Path(args.case).parent if args.case else None)
-    summary = sim.run(progress=not args.quiet, echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
-    status = summary["status"]
-    if status.startswith("unstable"):
-        print(f"sphfem: run stopped: {status}; the last good output is kept in {out}", file=sys.stderr)
-        return 3
-    if status.startswith("interrupted"):
-        return 130
-    return 0
+    return _run(sim, out, args.quiet)
+
+
+def cmd_resume(args) -> int:
+    from .simulation import Simulation
+
+    out = Path(args.run_dir)
+    sim = Simulation.resume(out, overrides=args.set)
+    if sim.t >= sim.case.time.end * (1 - 1e-12):
+        print(f"sphfem: {out} already reached time.end = {sim.case.time.end:g} s; extend it with "
+              f"--set time.end=...", file=sys.stderr)
+    print(f"sphfem: {sim.case.title}: resuming {out} at t = {sim.t:.6g} s (step {sim.steps})", file=sys.stderr)
+    return _run(sim, out, args.quiet)
 
 
 def _material_lines(case) -> list[str]:
@@ -73,11 +140,11 @@ def _material_lines(case) -> list[str]:
 
 def cmd_check(args) -> int:
     case = _load(args.case, args.set)
+    from .budget import GiB, check_memory
     from .fem.body import SolidBody
-    from .sph.integrator import stable_dt
-    from .sph.materials import resolve_materials, used_phases
-    from .sph.system import build_particles
+    from .sph.system import build_particles, first_dt
 
+    need = check_memory(case)
     lines: list[str] = []
     lines.append(f"case        {case.title}")
     lines.append(f"dimension   {case.dim}-D")
@@ -87,10 +154,7 @@ def cmd_check(args) -> int:
         state, d = build_particles(case)
         n_fluid = int(state.fluid.sum())
         ph = case.physics
-        g = float(math.sqrt(sum(v * v for v in case.gravity)))
-        materials = resolve_materials(case)
-        nu = max(materials[k].mu0 / materials[k].rho0 for k in used_phases(case)) if ph.viscosity != "artificial" else 0.0
-        dts.append(stable_dt(d.h, d.c0, 0.0, g, case.time.cfl, nu))
+        dts.append(first_dt(case))
         work += state.n
         lines.append(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
         lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
@@ -103,7 +167,7 @@ def cmd_check(args) -> int:
     base = Path(args.case).parent if args.case else None
     subcycle = bool(case.fluid) and case.coupling.subcycle
     for k, spec in enumerate(case.solid):
-        body = SolidBody(case, k, base)
+        body = SolidBody(case, k, base, dts[0] if case.fluid else None)
         if not body.static and not subcycle:
             dts.append(body.dt_next)
         work += len(body.mesh.points)
@@ -112,6 +176,7 @@ def cmd_check(args) -> int:
             step += f", ~{math.ceil(dts[0] / body.dt_next)} sub-steps per fluid step"
         lines.append(f"solid       {spec.name}: {len(body.mesh.points)} nodes, {len(body.mesh.cells)} {spec.element} "
                      f"elements, {step}")
+    lines.append(f"memory      ~{need / GiB:.2g} GiB")
     if dts:
         dt = min(dts)
         steps = case.time.end / dt
@@ -136,7 +201,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="run folder (default runs/<case name>)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case key, e.g. time.end=0.2")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    r.add_argument("--overwrite", action="store_true", help="replace the results a folder holds")
     r.set_defaults(func=cmd_run)
+    rs = sub.add_parser("resume", help="continue a stopped run from its newest checkpoint")
+    rs.add_argument("run_dir", help="the run folder (holds checkpoint.h5)")
+    rs.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="change time.end, time.max_steps or output.*, e.g. time.end=5 to extend the run")
+    rs.add_argument("--quiet", action="store_true", help="no progress bar")
+    rs.set_defaults(func=cmd_resume)
     c = sub.add_parser("check", help="validate a case and print its size, h, c0, first dt and a run-time estimate")
     c.add_argument("case", nargs="?", help="case file (TOML; the demo without it)")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
@@ -154,9 +227,22 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except CaseError as exc:
         return _err(str(exc))
+    except OutputError as exc:
+        print(f"sphfem: error: {exc}", file=sys.stderr)
+        return 4
     except KeyboardInterrupt:
         print("sphfem: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `sphfem check case.toml | head`: the reader left; nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except Exception as exc:  # a bug: one line, the traceback on request
+        if os.environ.get("SPHFEM_TRACEBACK"):
+            raise
+        msg = " ".join(str(exc).split())[:300]
+        print(f"sphfem: internal error: {type(exc).__name__}: {msg} (a bug: please report it with the case; "
+              "SPHFEM_TRACEBACK=1 shows the traceback)", file=sys.stderr)
+        return 70
 
 
 if __name__ == "__main__":

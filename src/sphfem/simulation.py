@@ -7,16 +7,23 @@ A simulation holds systems -- the SPH fluid (:class:`sphfem.sph.system.FluidSyst
 (:class:`sphfem.fem.body.SolidBody`) -- and advances them with one common time step, the smallest of their
 stable steps (the fluid's CFL step and each body's smallest-element step), as Ren & Shu (2020) do.
 
-``run`` writes the run folder: ``case.resolved.toml``, ``summary.json``, ``probes.csv`` and ``vtk/``. It stops
-cleanly on Ctrl-C and with a diagnosis when the run goes unstable (NaN, particles leaving the domain, the time
-step collapsing), keeping the last good output.
+``run`` writes the run folder: ``case.resolved.toml``, ``summary.json``, ``probes.csv``, ``vtk/`` and
+``checkpoint.h5`` (:mod:`sphfem.io.checkpoint`: every ``output.checkpoint_interval`` seconds of wall time, on
+Ctrl-C / SIGTERM and at the end). ``Simulation.resume(run_dir)`` rebuilds a run from its checkpoint and continues
+it bit for bit. A run stops cleanly on Ctrl-C / SIGTERM (after the step under way), with a diagnosis when it goes
+unstable (NaN, particles leaving the domain, the time step collapsing), and with one line when its output cannot
+be written (unwritable folder, full disk); every file is written atomically, so the last good output is kept.
 """
 
 from __future__ import annotations
 
+import copy
+import json
 import math
 import platform
+import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 from typing import Callable
@@ -25,14 +32,16 @@ import numba as nb
 import numpy as np
 
 from . import __version__
-from .case.load import resolved_toml
+from .budget import check_memory
+from .case.load import CaseError, load_case, resolved_toml
 from .case.schema import Case
-from .errors import Unstable
+from .errors import OutputError, Unstable
 from .fem.body import SolidBody
+from .io import checkpoint
 from .io.atomic import write_json, write_text
 from .io.probes import probe_columns, probes_csv, sample_probes
 from .io.vtk import PvdSeries, write_vtu
-from .sph.system import FluidSystem
+from .sph.system import FluidSystem, first_dt
 
 
 def _git_hash() -> str:
@@ -44,6 +53,24 @@ def _git_hash() -> str:
         return "unknown"
 
 
+# what a resumed run may change: its length, its guards and its output (the physics stays that of the checkpoint)
+RESUMABLE = ("title", "time.end", "time.max_steps", "time.dt_collapse", "time.max_removed", "output")
+
+
+def case_changes(old, new, key: str = "") -> list[tuple[str, object, object]]:
+    """(dotted key, old, new) where two case dumps differ, leaving out the keys of :data:`RESUMABLE`."""
+    if any(key == k or key.startswith(k + ".") for k in RESUMABLE):
+        return []
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = []
+        for k in list(old) + [k for k in new if k not in old]:
+            out += case_changes(old.get(k), new.get(k), f"{key}.{k}" if key else k)
+        return out
+    if isinstance(old, list) and isinstance(new, list) and len(old) == len(new) and old and isinstance(old[0], dict):
+        return [c for k, (a, b) in enumerate(zip(old, new)) for c in case_changes(a, b, f"{key}[{k}]")]
+    return [] if old == new else [(key, old, new)]
+
+
 class Simulation:
     """A run built from a validated :class:`Case`: an SPH fluid, FEM bodies, or both."""
 
@@ -51,12 +78,15 @@ class Simulation:
         self.case = case
         self.out_dir = Path(out_dir) if out_dir is not None else None
         t0 = time.perf_counter()
+        check_memory(case)
         base = Path(case_dir) if case_dir is not None else None
-        self.solids = [SolidBody(case, k, base) for k in range(len(case.solid))]
+        fluid_dt = first_dt(case) if case.fluid else None
+        self.solids = [SolidBody(case, k, base, fluid_dt) for k in range(len(case.solid))]
         # in a fluid case every solid is an elastic obstacle, coupled through its boundary particles
         self.fluid = FluidSystem(case, self.solids) if case.fluid else None
         self.couplings = self.fluid.couplings if self.fluid is not None else []
         self.subcycle = case.coupling.subcycle
+        self.case_dir = base
         self._setup_s = time.perf_counter() - t0
         self.t = 0.0
         self.steps = 0
@@ -66,6 +96,15 @@ class Simulation:
         self.probe_rows: list[list[float]] = []
         self.dt = self._common_dt()
         self.dt_first = self.dt
+        # the output loop's place: next snapshot and probe times, snapshots written, the .pvd's entries
+        self.next_vtk = case.output.interval if case.output.interval > 0 else math.inf
+        self.next_probe = case.output.probe_interval
+        self.n_vtk = 0
+        self.pvd_entries: list[tuple[float, int, str]] = []
+        self.resumed_from: dict | None = None  # t and step of the checkpoint this run continues
+        self.wall_before = 0.0  # wall seconds of the runs before the resume
+        self.checkpoints = {"written": 0, "write_s": 0.0, "bytes": 0, "t": None, "step": None}
+        self._signal: str | None = None
 
     # shortcuts to the fluid (tests, benchmarks, hooks)
     @property
@@ -128,6 +167,92 @@ class Simulation:
     def sample(self) -> list[float]:
         return sample_probes(self.t, self.case, self.fluid, self.solids)
 
+    # -- checkpoint and resume -----------------------------------------------------------------------
+    def checkpoint_tree(self) -> dict:
+        """The state of every system and of the output loop (:mod:`sphfem.io.checkpoint`)."""
+        out = self.case.output
+        rows = np.array(self.probe_rows, dtype=np.float64).reshape(len(self.probe_rows), len(self.probe_columns))
+        loop = {"t": self.t, "steps": self.steps, "dt": self.dt, "dt_first": self.dt_first,
+                "next_vtk": self.next_vtk, "next_probe": self.next_probe, "n_vtk": self.n_vtk,
+                "interval": out.interval, "probe_interval": out.probe_interval,
+                "probe_columns": ",".join(self.probe_columns), "probe_rows": rows,
+                "pvd_times": np.array([e[0] for e in self.pvd_entries], dtype=np.float64),
+                "pvd_parts": np.array([e[1] for e in self.pvd_entries], dtype=np.int64),
+                "pvd_files": "\n".join(e[2] for e in self.pvd_entries),
+                "wall_s": self.wall_before + self._wall_now(), "timing": dict(self.timing)}
+        tree = {"loop": loop, "solids": {str(k): b.checkpoint() for k, b in enumerate(self.solids)}}
+        if self.fluid is not None:
+            tree["fluid"] = self.fluid.checkpoint()
+        return tree
+
+    def _wall_now(self) -> float:
+        return time.perf_counter() - self._run_start if getattr(self, "_run_start", None) else 0.0
+
+    def write_checkpoint(self) -> Path:
+        """Write ``checkpoint.h5`` into the run folder (atomically) and flush the probes; returns its path."""
+        if self.out_dir is None:
+            raise OutputError("a checkpoint needs a run folder (out_dir)")
+        t0 = time.perf_counter()
+        self._write_probes()
+        meta = {"sphfem_version": __version__, "git": _git_hash(), "t": self.t, "step": self.steps,
+                "case": json.dumps(self.case.model_dump(mode="json")), "case_toml": self.resolved_case_toml(),
+                "case_dir": str(self.case_dir.resolve()) if self.case_dir is not None else "",
+                "threads": nb.get_num_threads(), "written": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+        path = self.out_dir / checkpoint.FILE
+        size = checkpoint.write_checkpoint(path, self.checkpoint_tree(), meta)
+        self.checkpoints.update(written=self.checkpoints["written"] + 1, bytes=size, t=self.t, step=self.steps,
+                                write_s=self.checkpoints["write_s"] + time.perf_counter() - t0)
+        return path
+
+    def restore(self, tree: dict) -> None:
+        """Put back a :meth:`checkpoint_tree` of a simulation built from the same case (physics unchanged)."""
+        loop = tree["loop"]
+        if loop["probe_columns"] != ",".join(self.probe_columns):
+            raise CaseError("probe: the probes differ from the checkpoint's; a resumed run keeps its probes")
+        for k, body in enumerate(self.solids):
+            body.restore(tree["solids"][str(k)], f"solid[{k}]")
+        if self.fluid is not None:
+            self.fluid.restore(tree["fluid"])
+        self.t, self.steps, self.dt, self.dt_first = loop["t"], loop["steps"], loop["dt"], loop["dt_first"]
+        self.next_vtk, self.next_probe, self.n_vtk = loop["next_vtk"], loop["next_probe"], loop["n_vtk"]
+        out = self.case.output
+        if out.interval != loop["interval"]:  # output intervals may change on resume: count from now
+            self.next_vtk = self.t + out.interval if out.interval > 0 else math.inf
+        if out.probe_interval != loop["probe_interval"]:
+            self.next_probe = self.t + out.probe_interval
+        self.probe_rows = [[float(v) for v in row] for row in loop["probe_rows"]]
+        files = loop["pvd_files"].split("\n") if loop["pvd_files"] else []
+        self.pvd_entries = [(float(t), int(p), f) for t, p, f in zip(loop["pvd_times"], loop["pvd_parts"], files)]
+        self.timing = {k: float(v) for k, v in loop["timing"].items()}
+        self.wall_before = loop["wall_s"]
+        self.resumed_from = {"t": self.t, "step": self.steps}
+
+    @classmethod
+    def resume(cls, run_dir: str | Path, case: Case | None = None, overrides: list[str] | None = None) -> "Simulation":
+        """The run in ``run_dir``, rebuilt from its newest checkpoint, ready to ``run()`` on.
+
+        ``case``: the case to go on with (``sphfem run CASE --resume``); default the checkpoint's own, with
+        ``overrides`` (``--set``). Refuses (:class:`CaseError`) a case whose physics differs from the checkpoint's:
+        only the keys of :data:`RESUMABLE` may change (raise ``time.end`` to extend a run).
+        """
+        run_dir = Path(run_dir)
+        try:
+            tree, meta = checkpoint.read_checkpoint(run_dir / checkpoint.FILE)
+        except checkpoint.CheckpointError as exc:
+            raise CaseError(str(exc)) from None
+        saved = json.loads(meta["case"])
+        if case is None:
+            case = load_case(copy.deepcopy(saved), overrides)
+        changes = case_changes(saved, case.model_dump(mode="json"))
+        if changes:
+            key, old, new = changes[0]
+            raise CaseError(f"{key} = {new!r}: the checkpoint in {run_dir} was run with {old!r}; a resumed run may "
+                            "change only time.end, time.max_steps, time.dt_collapse, time.max_removed, title and "
+                            "output.* (start a new run in another folder to change the physics)")
+        sim = cls(case, run_dir, meta["case_dir"] or None)
+        sim.restore(tree)
+        return sim
+
     # -- output ------------------------------------------------------------------------------------
     def resolved_case_toml(self) -> str:
         return resolved_toml(self.case, self.fluid.resolved() if self.fluid is not None else None)
@@ -166,6 +291,9 @@ class Simulation:
             "t_end": self.t,
             "dt_first": self.dt_first,
             "wall_s": wall_s,
+            "wall_s_total": self.wall_before + wall_s,
+            "resumed_from": self.resumed_from,
+            "checkpoint": dict(self.checkpoints),
             "compile_s": compile_s,
             "particle_steps_per_s": rate,
             "step_time_s": dict(self.timing),
@@ -179,56 +307,89 @@ class Simulation:
         })
         return out
 
-    def run(self, progress: bool = False, echo: Callable[[str], None] | None = None) -> dict:
-        """Run to ``time.end`` (or ``time.max_steps``), writing the run folder. Returns the summary."""
-        case = self.case
+    def _catch_signals(self) -> dict:
+        """Ctrl-C and SIGTERM end the run after the step under way (then a checkpoint); a second Ctrl-C at once."""
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+
+        def handler(signum, frame):
+            if self._signal is not None and signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            self._signal = signal.Signals(signum).name
+
+        return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def _start_output(self) -> PvdSeries | None:
         out = self.out_dir
-        pvd = None
-        if out is not None:
+        try:
             out.mkdir(parents=True, exist_ok=True)
             write_text(out / "case.resolved.toml", self.resolved_case_toml())
-            if case.output.vtk:
-                pvd = PvdSeries(out / "vtk")
+            return PvdSeries(out / "vtk", entries=self.pvd_entries) if self.case.output.vtk else None
+        except OSError as exc:
+            raise OutputError(f"cannot write the run folder {out}: {exc.strerror or exc}") from None
+
+    def run(self, progress: bool = False, echo: Callable[[str], None] | None = None) -> dict:
+        """Run to ``time.end`` (or ``time.max_steps``), writing the run folder. Returns the summary.
+
+        A resumed simulation (:meth:`resume`) goes on from its checkpoint and rewrites probes.csv and the .pvd
+        with the rows and snapshots up to the checkpoint followed by the new ones.
+        """
+        case = self.case
+        out = self.out_dir
+        pvd = self._start_output() if out is not None else None
         t_end = case.time.end if self.dynamic else 0.0
         interval = case.output.interval
-        next_vtk = interval if interval > 0 else math.inf
-        next_probe = case.output.probe_interval
-        self.probe_rows.append(self.sample())
-        if pvd is not None:
-            self._snapshot(pvd, 0)
-        n_vtk = 1
+        if self.resumed_from is None:
+            self.probe_rows.append(self.sample())
+            if pvd is not None:
+                self._snapshot(pvd, 0)
+            self.n_vtk = 1
+        every = case.output.checkpoint_interval if out is not None else 0.0
         bar = None
         if progress and self.dynamic:
             from tqdm import tqdm
 
-            bar = tqdm(total=t_end, unit="s", unit_scale=False, dynamic_ncols=True,
+            bar = tqdm(total=t_end, initial=min(self.t, t_end), unit="s", unit_scale=False, dynamic_ncols=True,
                        bar_format="{l_bar}{bar}| t={n:.4f}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
         status = "completed"
+        whole = True  # the state is that of a finished step (a checkpoint of it is good)
         start = time.perf_counter()
+        self._run_start = start
         first_step_s = 0.0
         loop_start = start
-        last_refresh = start
-        steps_at_loop = 0
+        last_refresh = last_checkpoint = start
+        steps_at_loop = self.steps
+        first = self.steps + 1
+        self._signal = None
+        handlers = self._catch_signals()
         try:
             while self.t < t_end * (1 - 1e-12) and (case.time.max_steps == 0 or self.steps < case.time.max_steps):
                 if t_end - self.t > 0.01 * self.dt:
                     self.dt = min(self.dt, t_end - self.t)
                 t0 = time.perf_counter()
+                whole = False
                 self.step()
-                if self.steps == 1:
+                if self.steps == first:
                     first_step_s = time.perf_counter() - t0
                     loop_start = time.perf_counter()
                     steps_at_loop = self.steps
-                if self.t >= next_probe - 1e-12:
+                if self.t >= self.next_probe - 1e-12:
                     self.probe_rows.append(self.sample())
                     step = case.output.probe_interval
-                    next_probe += step * (math.floor((self.t - next_probe) / step) + 1)
-                if self.t >= next_vtk - 1e-12:
+                    self.next_probe += step * (math.floor((self.t - self.next_probe) / step) + 1)
+                if self.t >= self.next_vtk - 1e-12:
                     if pvd is not None:
-                        self._snapshot(pvd, n_vtk)
-                        n_vtk += 1
+                        self._snapshot(pvd, self.n_vtk)
+                        self.n_vtk += 1
                     self._write_probes()
-                    next_vtk += interval
+                    self.next_vtk += interval
+                whole = True
+                if self._signal is not None:
+                    status = f"interrupted ({self._signal}) at t = {self.t:.6g} s"
+                    break
+                if every > 0 and time.perf_counter() - last_checkpoint >= every:
+                    self.write_checkpoint()
+                    last_checkpoint = time.perf_counter()
                 if bar is not None and time.perf_counter() - last_refresh > 0.5:
                     last_refresh = time.perf_counter()
                     bar.n = min(self.t, t_end)
@@ -239,7 +400,13 @@ class Simulation:
             status = f"interrupted at t = {self.t:.6g} s"
         except Unstable as exc:
             status = f"unstable: {exc}"
+            whole = False  # the last checkpoint is the last good state
+        except OSError as exc:
+            status = f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
+            whole = False
         finally:
+            for sig, old in handlers.items():
+                signal.signal(sig, old)
             if bar is not None:
                 bar.n = min(self.t, t_end)
                 bar.close()
@@ -247,16 +414,24 @@ class Simulation:
         loop_s = time.perf_counter() - loop_start
         loop_steps = self.steps - steps_at_loop
         typical = loop_s / loop_steps if loop_steps > 0 else 0.0
-        compile_s = max(0.0, self._setup_s + first_step_s - 2 * typical)
-        if status == "completed":
-            if self.probe_rows[-1][0] < self.t:
-                self.probe_rows.append(self.sample())
-            if pvd is not None and pvd.entries[-1][0] < self.t:
-                self._snapshot(pvd, n_vtk)
+        compile_s = max(0.0, (self._setup_s if self.resumed_from is None else 0.0) + first_step_s - 2 * typical)
+        try:
+            if out is not None and whole:
+                self.write_checkpoint()  # before the last row and snapshot: a resumed run continues the loop
+            if status == "completed":
+                if self.probe_rows[-1][0] < self.t:
+                    self.probe_rows.append(self.sample())
+                if pvd is not None and pvd.entries[-1][0] < self.t:
+                    self._snapshot(pvd, self.n_vtk)
+        except OSError as exc:
+            status = f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
         summary = self.summary(status, wall, compile_s, loop_s, loop_steps)
         if out is not None:
-            self._write_probes()
-            write_json(out / "summary.json", summary)
+            try:
+                self._write_probes()
+                write_json(out / "summary.json", summary)
+            except OSError as exc:
+                summary["status"] = status = f"output failed: {exc.strerror or exc} ({out})"
         if echo is not None:
             echo(f"{status}: {self.steps} steps to t = {self.t:.4g} s in {wall:.1f} s "
                  f"({summary['particle_steps_per_s']:.3g} particle-steps/s)")

@@ -97,6 +97,9 @@ def load_case(source: str | Path | dict, overrides: list[str] | None = None) -> 
                 text = path.read_text()
             except OSError as exc:
                 raise CaseError(f"{path}: cannot read the case file ({exc.strerror})") from None
+            except UnicodeDecodeError as exc:
+                raise CaseError(f"{path}: not a TOML case file (byte {exc.start} is not UTF-8 text); a mesh file "
+                                "goes in [solid.mesh] path, the case is a .toml file") from None
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:

@@ -22,7 +22,7 @@ def _f(default, help: str, unit: str = "", **kw):
 
 
 class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", strict=True, validate_default=True, allow_inf_nan=False)
 
 
 class Particles(Section):
@@ -197,6 +197,9 @@ class Output(Section):
     interval: float = _f(0.05, "time between VTK snapshots (0: first and last only)", "s", ge=0.0)
     probe_interval: float = _f(0.001, "time between probe rows in probes.csv", "s", gt=0.0)
     vtk: bool = _f(True, "write vtk/*.vtu snapshots and vtk/sphfem.pvd")
+    checkpoint_interval: float = _f(
+        600.0, "wall-clock time between checkpoints (checkpoint.h5, for `sphfem resume`); one is also written on "
+        "Ctrl-C / SIGTERM and at the end; 0: only those", "s", ge=0.0)
 
 
 class MeshSpec(Section):

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..budget import check_steps
 from ..case.load import CaseError
 from ..case.schema import Case, Solid
 from ..errors import Unstable
@@ -60,7 +61,8 @@ def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
 class SolidBody:
     """A deformable obstacle: total-Lagrangian FEM with lumped mass."""
 
-    def __init__(self, case: Case, index: int, base: Path | None = None):
+    def __init__(self, case: Case, index: int, base: Path | None = None, fluid_dt: float | None = None):
+        """``fluid_dt``: the fluid's step in a fluid case (a body needing too many sub-steps is refused)."""
         spec = case.solid[index]
         self.spec = spec
         self.name = spec.name
@@ -130,6 +132,7 @@ class SolidBody:
                 xi = 0.5 * self.beta * omega
                 dt = min(dt, 2.0 / omega * (np.sqrt(1 + xi * xi) - xi))
             self.dt_next = spec.cfl * dt
+            check_steps(case, index, self.dt_next, fluid_dt)
         self._free = (~self.fixed).astype(np.float64)
         self.u[self.fixed] = self.u_fixed[self.fixed]
         if self.static:
@@ -192,6 +195,23 @@ class SolidBody:
         self._check_inversion(jm, f"by t = {t_new:.6g} s")
         if not np.all(np.isfinite(self.u)):
             raise Unstable(f"solid {self.name!r}: non-finite displacement at t = {t_new:.6g} s")
+
+    # -- checkpoint ----------------------------------------------------------------------------------
+    STATE = ("u", "v", "a", "f_int", "_kv", "f_coupling")
+
+    def checkpoint(self) -> dict:
+        """u, v, a and the forces of the last step, and the reference mesh (a resume refuses another mesh)."""
+        tree = {name.lstrip("_"): getattr(self, name) for name in self.STATE}
+        tree.update(points=self.mesh.points, cells=self.mesh.cells)
+        return tree
+
+    def restore(self, tree: dict, key: str) -> None:
+        if tree["points"].shape != self.mesh.points.shape or not (
+                np.array_equal(tree["points"], self.mesh.points) and np.array_equal(tree["cells"], self.mesh.cells)):
+            raise CaseError(f"{key}.mesh: not the mesh of the checkpoint ({len(tree['points'])} nodes there, "
+                            f"{len(self.mesh.points)} now); a resumed run keeps its mesh")
+        for name in self.STATE:
+            setattr(self, name, np.ascontiguousarray(tree[name.lstrip("_")]))
 
     # -- output ------------------------------------------------------------------------------------
     def kinetic_energy(self) -> float:

@@ -110,6 +110,14 @@ class ProbeSet:
         """Whether some sensor averages in time (then :meth:`log` must run after every step)."""
         return any(lg is not None for lg in self._loggers)
 
+    def checkpoint(self) -> dict:
+        return {str(k): lg.checkpoint() for k, lg in enumerate(self._loggers) if lg is not None}
+
+    def restore(self, tree: dict) -> None:
+        for k, lg in enumerate(self._loggers):
+            if lg is not None:
+                lg.restore(tree[str(k)])
+
     def _sensor_pressures(self, s: Particles, cells) -> np.ndarray:
         """Each pressure probe's value now: the mean over its face points of the Shepard pressure (0 where dry)."""
         pw, pf = self._sums(self._points, s, s.p, cells)

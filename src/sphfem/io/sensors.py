@@ -96,3 +96,12 @@ class WindowMean:
 
     def mean(self, fallback: float) -> float:
         return self._sum / self._time if self._time > 0.0 and self._steps else fallback
+
+    def checkpoint(self) -> dict:
+        steps = np.array(self._steps, dtype=np.float64).reshape(-1, 3)
+        return {"steps": steps, "sum": self._sum, "time": self._time}
+
+    def restore(self, tree: dict) -> None:
+        self._steps = deque(tuple(float(x) for x in row) for row in tree["steps"])
+        self._sum = float(tree["sum"])
+        self._time = float(tree["time"])

@@ -40,15 +40,21 @@ def write_vtu(path: Path, points: np.ndarray, point_data: dict[str, np.ndarray],
 class PvdSeries:
     """A ParaView collection: (time, part, file) entries, rewritten atomically as entries are added."""
 
-    def __init__(self, folder: Path, name: str = "sphfem"):
+    def __init__(self, folder: Path, name: str = "sphfem", entries: list[tuple[float, int, str]] | None = None):
+        """``entries``: those of a resumed run (the list is extended in place); the .pvd is rewritten with them."""
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         self.path = self.folder / f"{name}.pvd"
-        self.entries: list[tuple[float, int, str]] = []
+        self.entries = entries if entries is not None else []
+        if self.entries:
+            self.write()
 
     def add(self, t: float, files: list[str]) -> None:
         for part, f in enumerate(files):
             self.entries.append((t, part, f))
+        self.write()
+
+    def write(self) -> None:
         rows = "\n".join(
             f'    <DataSet timestep="{t:.9g}" group="" part="{part}" file={quoteattr(f)}/>' for t, part, f in self.entries
         )

@@ -67,6 +67,13 @@ class Rain:
         self.next_slot = int((self.next_slot + n) % self.slots.shape[0])
         return self.slots[idx]
 
+    def checkpoint(self) -> dict:
+        return {"next_slot": self.next_slot, "account": self.account}
+
+    def restore(self, tree: dict) -> None:
+        self.next_slot = int(tree["next_slot"])
+        self.account = float(tree["account"])
+
 
 class Inlet:
     """A face with a buffer of moving particles behind it (see the module docstring)."""
@@ -103,6 +110,12 @@ class Inlet:
             self.back += self.dx
             new.append(self.layer(self.back))
         return move, (np.concatenate(new) if new else np.zeros((0, self.dim)))
+
+    def checkpoint(self) -> dict:
+        return {"back": self.back}
+
+    def restore(self, tree: dict) -> None:
+        self.back = float(tree["back"])
 
     def behind(self, pos: np.ndarray) -> np.ndarray:
         """Signed distance behind the face of positions (n, 3): > 0 still in the buffer."""

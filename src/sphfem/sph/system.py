@@ -7,7 +7,7 @@ proposes the next time step (``dt_next``); :class:`sphfem.simulation.Simulation`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numba as nb
 import numpy as np
@@ -49,6 +49,24 @@ class Derived:
     domain_hi: np.ndarray  # (3,)
     periodic: np.ndarray  # (3,) uint8
     rho0: np.ndarray  # (n_phases + 1,) kg/m^3: each material's rest density, the boundary particles' last
+
+
+def sound_speed(case: Case) -> float:
+    """c0 (m/s): physics.c0, or c0_factor sqrt(|g| H) with H the highest fluid level."""
+    ph = case.physics
+    if ph.c0 is not None:
+        return ph.c0
+    h_max = max(b.max[-1] for b in case.fluid)
+    return ph.c0_factor * math.sqrt(max(float(np.linalg.norm(case.gravity)), 1e-12) * h_max)
+
+
+def first_dt(case: Case) -> float:
+    """The fluid's stable step at rest (s): sound speed, gravity and the largest viscosity of the materials in use."""
+    materials = resolve_materials(case)
+    laminar = case.physics.viscosity != "artificial"
+    nu = max(materials[k].mu0 / materials[k].rho0 for k in used_phases(case)) if laminar else 0.0
+    g = float(np.linalg.norm(case.gravity))
+    return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
 
 
 def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tuple[Particles, Derived]:
@@ -93,10 +111,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
 
     g = np.zeros(3)
     g[:dim] = case.gravity
-    gmag = float(np.linalg.norm(g))
     g_down = max(0.0, -float(g[dim - 1]))  # the vertical component makes the hydrostatic initial pressure
     h_max = max(b.max[-1] for b in case.fluid)
-    c0 = ph.c0 if ph.c0 is not None else ph.c0_factor * math.sqrt(max(gmag, 1e-12) * h_max)
+    c0 = sound_speed(case)
 
     blocks = [(b.min, b.max, rho0[phase_of(case, b.material)]) for b in case.fluid]
     eid = EOS[ph.eos]
@@ -352,6 +369,52 @@ class FluidSystem:
             raise Unstable(f"non-finite fluid velocity or acceleration at t = {t_new:.6g} s")
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, self.case.time.cfl, self._nu)
         self.vmax, self.amax = vmax, amax
+
+    # -- checkpoint ----------------------------------------------------------------------------------
+    def checkpoint(self) -> dict:
+        """Everything a resumed run needs to continue bit for bit (the rest is rebuilt from the case)."""
+        s = self.state
+        names = list(self.created)
+        return {
+            "particles": {f.name: getattr(s, f.name) for f in fields(s)},
+            "surf_buffer": self._surf,
+            "vmax": self.vmax, "amax": self.amax, "dt_next": self.dt_next, "nu": self._nu,
+            "rated": self._rated, "next_pid": self._next_pid, "n_fluid0": self.n_fluid0,
+            "removed": self.removed, "removed_outside": self.removed_outside, "removed_mass": self.removed_mass,
+            "removed_density_range": np.array(self.removed_density_range),
+            "created_particles": np.array([self.created[k][0] for k in names], dtype=np.int64).reshape(-1),
+            "created_mass": np.array([self.created[k][1] for k in names], dtype=np.float64).reshape(-1),
+            "sources": {str(k): src.checkpoint() for k, src in enumerate(self.sources)},
+            "probes": self.probes.checkpoint(),
+        }
+
+    def restore(self, tree: dict) -> None:
+        """Put back the state of :meth:`checkpoint` (the system was built from the same case)."""
+        arrays = tree["particles"]
+        self.state = Particles(**{f.name: np.ascontiguousarray(arrays[f.name]) for f in fields(Particles)})
+        self._surf = np.ascontiguousarray(tree["surf_buffer"])
+        self.vmax, self.amax, self.dt_next, self._nu = tree["vmax"], tree["amax"], tree["dt_next"], tree["nu"]
+        self._rated = tree["rated"]
+        self._next_pid = tree["next_pid"]
+        self.n_fluid0 = tree["n_fluid0"]
+        self.removed, self.removed_outside = tree["removed"], tree["removed_outside"]
+        self.removed_mass = tree["removed_mass"]
+        self.removed_density_range = [float(v) for v in tree["removed_density_range"]]
+        for k, name in enumerate(self.created):
+            self.created[name] = [int(tree["created_particles"][k]), float(tree["created_mass"][k])]
+        for k, src in enumerate(self.sources):
+            src.restore(tree["sources"][str(k)])
+        self.probes.restore(tree["probes"])
+        self._row_of_pid = np.zeros(max(self._next_pid, self.state.n), dtype=np.int64)
+        # the saved state is cell-sorted (a step ends with the sort): binning it again gives the cell offsets and
+        # the identity order (the counting sort is stable)
+        order = self.cells.sort(self.state.pos)
+        if not np.array_equal(order, np.arange(self.state.n)):
+            self.state = self.state.take(order)
+        if self.couplings:
+            self._row_of_pid[self.state.pid] = np.arange(self.state.n)
+            for c in self.couplings:
+                c.locate(self._row_of_pid)
 
     # -- output ------------------------------------------------------------------------------------
     def sample(self) -> list:
