@@ -224,7 +224,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        rc = args.func(args)
+        sys.stdout.flush()  # here, not at exit: a closed pipe is caught below
+        return rc
     except CaseError as exc:
         return _err(str(exc))
     except OutputError as exc:

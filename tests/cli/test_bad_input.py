@@ -82,6 +82,13 @@ BAD = {
                        'max = [0.5, 0.4]\nvelocity = [1.0, 0.0]\n', "must be flat along exactly one axis"),
     "inlet velocity along its face": (GOOD + '\n[[source]]\nname = "in"\nkind = "inlet"\nmin = [0.5, 0.3]\n'
                                       'max = [0.5, 0.4]\nvelocity = [1.0, 1.0]\n', "must be normal to its face"),
+    "NaN value": (GOOD.replace("end = 0.01", "end = nan"), "time.end = nan: Input should be a finite number"),
+    "infinite value": (GOOD.replace("size = [1.0, 0.5]", "size = [inf, 0.5]"), "tank.size[0] = inf"),
+    "more memory than the machine": (GOOD.replace("dx = 0.01", "dx = 1e-6"), "particles.dx: the case needs about"),
+    "solid too stiff for the fluid step": (GOOD.replace("[time]", '[[solid]]\nname = "s"\nelement = "t3"\nE = 1e30\nnu = 0.3\ndensity = 1000.0\nmesh = { kind = "rectangle", min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }\n[time]'),
+                                           "more than 10000 FEM sub-steps per fluid step"),
+    "solid alone too stiff": ('dim = 2\n' + '[[solid]]\nname = "s"\nelement = "t3"\nE = 1e30\nnu = 0.3\ndensity = 1000.0\nmesh = { kind = "rectangle", min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }\n[time]'.replace("[time]", "[time]\nend = 1.0"),
+                              "more than 1e+08"),
 }
 
 
@@ -102,6 +109,25 @@ def test_bad_case_gives_one_line_and_status_2(tmp_path, name):
     assert "Traceback" not in res.stderr
     assert lines[0].startswith("sphfem: error: ")
     assert expected in lines[0]
+
+
+def test_binary_file_gives_one_line(tmp_path):
+    """An .stl or .msh passed by mistake (check and run): one line, status 2."""
+    path = tmp_path / "body.stl"
+    path.write_bytes(bytes(range(256)) * 20)
+    for command in ("check", "run"):
+        res = run_cli(command, str(path), *(["--out", str(tmp_path / "out")] if command == "run" else []))
+        assert res.returncode == 2, res.stderr
+        assert res.stderr.count("\n") == 1 and "not a TOML case file" in res.stderr
+
+
+def test_check_piped_to_a_closed_reader(tmp_path):
+    """`sphfem check case | head -1`: the reader leaves early (here: before the first line); no BrokenPipeError traceback."""
+    path = tmp_path / "case.toml"
+    path.write_text(GOOD)
+    cmd = f"{sys.executable} -m sphfem.cli check {path} | true"  # the reader is gone before the first line
+    res = subprocess.run(cmd, shell=True, capture_output=True, text=True, timeout=120)
+    assert "Traceback" not in res.stderr and "Error" not in res.stderr, res.stderr
 
 
 def test_missing_file_and_bad_override(tmp_path):
