@@ -29,7 +29,7 @@ GiB = 2.0**30
 
 
 def _cells(lo, hi, dx: float) -> float:
-    return float(np.prod([max(1.0, round((b - a) / dx)) for a, b in zip(lo, hi)]))
+    return float(np.prod([max(1.0, (b - a) / dx) for a, b in zip(lo, hi)]))  # inf, not an error, for absurd sizes
 
 
 def particle_count(case: Case) -> float:
@@ -37,7 +37,12 @@ def particle_count(case: Case) -> float:
     case may hold more than any integer type)."""
     if not case.fluid:
         return 0.0
-    dim, dx = case.dim, case.particles.dx
+    with np.errstate(all="ignore"):
+        return _particle_count(case)
+
+
+def _particle_count(case: Case) -> float:
+    dim, dx = case.dim, np.float64(case.particles.dx)  # numpy: a tiny dx gives inf, not ZeroDivisionError
     layers = case.particles.boundary_layers
     size = case.tank.size
     n = sum(_cells(b.min, b.max, dx) for b in case.fluid)
@@ -67,11 +72,12 @@ def memory_estimate(case: Case) -> tuple[float, str]:
     n = particle_count(case)
     if n:
         dim = case.dim
-        h = case.h_over_dx * case.particles.dx
+        h = case.h_over_dx * np.float64(case.particles.dx)
         pad = (case.particles.boundary_layers + 1) * case.particles.dx + 2 * h
         hi = [s + 2 * pad for s in case.tank.size]
         hi[-1] = (1.0 if case.tank.lid else 2.0) * case.tank.size[-1] + 2 * pad
-        cells = _cells([0.0] * dim, hi, 2.0 * h)
+        with np.errstate(all="ignore"):
+            cells = _cells([0.0] * dim, hi, 2.0 * h)
         total += n * BYTES_PER_PARTICLE + cells * BYTES_PER_CELL
         parts.append(f"{n:.3g} particles at ~{BYTES_PER_PARTICLE} B")
     for spec in case.solid:
@@ -84,7 +90,7 @@ def memory_estimate(case: Case) -> tuple[float, str]:
         elif m.kind == "polygon":
             x, y = np.asarray(m.vertices, float).T
             area = 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
-            elements = 2.0 * area / m.size**2
+            elements = 2.0 * area / max(m.size, 1e-150) ** 2
             nodes = elements * (2 if quadratic else 0.5)
         else:
             continue  # a mesh file: its size is known once read

@@ -17,8 +17,10 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from .case.load import CaseError, load_case
-from .errors import OutputError
+from .errors import OutputError, Unstable
 
 # what a run writes into its folder (``--overwrite`` removes these first, and only these)
 RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "checkpoint.h5", "vtk")
@@ -224,7 +226,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        rc = args.func(args)
+        # numpy's floating-point warnings are not messages for users: sphfem checks its numbers itself (NaN,
+        # time step, inverted elements) and says what went wrong in one line
+        with np.errstate(all="ignore"):
+            rc = args.func(args)
         sys.stdout.flush()  # here, not at exit: a closed pipe is caught below
         return rc
     except CaseError as exc:
@@ -232,6 +237,9 @@ def main(argv: list[str] | None = None) -> int:
     except OutputError as exc:
         print(f"sphfem: error: {exc}", file=sys.stderr)
         return 4
+    except Unstable as exc:  # before the first step
+        print(f"sphfem: run stopped: unstable: {exc}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("sphfem: interrupted", file=sys.stderr)
         return 130

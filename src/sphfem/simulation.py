@@ -71,6 +71,9 @@ def case_changes(old, new, key: str = "") -> list[tuple[str, object, object]]:
     return [] if old == new else [(key, old, new)]
 
 
+ARITHMETIC = (ZeroDivisionError, OverflowError, FloatingPointError, ValueError)
+
+
 class Simulation:
     """A run built from a validated :class:`Case`: an SPH fluid, FEM bodies, or both."""
 
@@ -83,7 +86,11 @@ class Simulation:
         fluid_dt = first_dt(case) if case.fluid else None
         self.solids = [SolidBody(case, k, base, fluid_dt) for k in range(len(case.solid))]
         # in a fluid case every solid is an elastic obstacle, coupled through its boundary particles
-        self.fluid = FluidSystem(case, self.solids) if case.fluid else None
+        try:
+            self.fluid = FluidSystem(case, self.solids) if case.fluid else None
+        except ARITHMETIC as exc:
+            raise Unstable(f"the fluid's first evaluation failed ({type(exc).__name__}: {exc}): its numbers leave "
+                           "floating-point range; check the case's magnitudes (density, sound speed, gravity)") from None
         self.couplings = self.fluid.couplings if self.fluid is not None else []
         self.subcycle = case.coupling.subcycle
         self.case_dir = base
@@ -130,6 +137,13 @@ class Simulation:
 
     def step(self) -> None:
         """Advance every system by the common step ``self.dt`` and choose the next one."""
+        try:
+            self._step()
+        except ARITHMETIC as exc:  # numba raises on a float division by zero; math on NaN raises
+            raise Unstable(f"arithmetic failure at step {self.steps + 1}, t = {self.t:.6g} s ({type(exc).__name__}: "
+                           f"{exc}): the numbers left floating-point range") from None
+
+    def _step(self) -> None:
         dt = self.dt
         t_new = self.t + dt
         clock = time.perf_counter
@@ -154,7 +168,7 @@ class Simulation:
         self.t = t_new
         self.steps += 1
         self.dt = self._common_dt()
-        if self.dt < self.case.time.dt_collapse * self.dt_first:
+        if not self.dt >= self.case.time.dt_collapse * self.dt_first:
             f = self.fluid
             detail = f": max |v| = {f.vmax:.3g} m/s, max |a| = {f.amax:.3g} m/s^2" if f is not None else ""
             raise Unstable(

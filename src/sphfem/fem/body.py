@@ -37,6 +37,8 @@ SETTLE_TOL = 1e-9  # residual / largest load of the initial equilibrium
 def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
     m = spec.mesh
     try:
+        if m.kind in ("rectangle", "box") and (min(m.divisions) < 1 or any(b <= a for a, b in zip(m.min, m.max))):
+            raise meshes.MeshError(f"min {m.min}, max {m.max}, divisions {m.divisions}: needs max > min and divisions >= 1")
         if m.kind == "rectangle":
             mesh = meshes.rectangle(m.min, m.max, m.divisions, spec.element)
         elif m.kind == "box":
@@ -50,8 +52,6 @@ def build_mesh(spec: Solid, base: Path | None, key: str) -> meshes.Mesh:
             if not path.exists():
                 raise meshes.MeshError(f"{path}: no such mesh file")
             mesh = meshes.read(path, spec.element)
-        if m.kind in ("rectangle", "box") and (min(m.divisions) < 1 or any(b <= a for a, b in zip(m.min, m.max))):
-            raise meshes.MeshError(f"min {m.min}, max {m.max}, divisions {m.divisions}: needs max > min and divisions >= 1")
         meshes.check_mesh(mesh, key)
     except meshes.MeshError as exc:
         raise CaseError(f"{key}.mesh: {exc}") from None
@@ -143,9 +143,13 @@ class SolidBody:
             self.dt_next = np.inf
         initial = spec.initial or ("static" if case.fluid else "unloaded")
         self.initial_residual = 0.0
-        if not self.static and initial == "static" and np.any(self.f_ext):
-            self._settle(key)
-        self._accelerate()
+        try:
+            if not self.static and initial == "static" and np.any(self.f_ext):
+                self._settle(key)
+            self._accelerate()
+        except Unstable as exc:  # before the first step: the input's fault (a held displacement, a load)
+            raise CaseError(f"{key}: {str(exc).removeprefix(f'solid {self.name!r}: ')} at the start: check its fix "
+                            "displacements and loads") from None
 
     def _settle(self, key: str) -> None:
         """Start in equilibrium under the constant loads: a linear static solve, then modified Newton iterations
