@@ -29,6 +29,18 @@ GOOD = textwrap.dedent(
     """
 )
 
+STIFF = textwrap.dedent(
+    """
+    [[solid]]
+    name = "s"
+    element = "t3"
+    E = 1e30
+    nu = 0.3
+    density = 1000.0
+    mesh = { kind = "rectangle", min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }
+    """
+)
+
 BAD = {
     "unknown key": (GOOD.replace("dx = 0.01", "dx = 0.01\ndxx = 2"), "particles.dxx: unknown key"),
     "unknown section": (GOOD + "\n[solver]\nfoo = 1\n", "solver: unknown section"),
@@ -85,10 +97,9 @@ BAD = {
     "NaN value": (GOOD.replace("end = 0.01", "end = nan"), "time.end = nan: Input should be a finite number"),
     "infinite value": (GOOD.replace("size = [1.0, 0.5]", "size = [inf, 0.5]"), "tank.size[0] = inf"),
     "more memory than the machine": (GOOD.replace("dx = 0.01", "dx = 1e-6"), "particles.dx: the case needs about"),
-    "solid too stiff for the fluid step": (GOOD.replace("[time]", '[[solid]]\nname = "s"\nelement = "t3"\nE = 1e30\nnu = 0.3\ndensity = 1000.0\nmesh = { kind = "rectangle", min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }\n[time]'),
+    "solid too stiff for the fluid step": (GOOD.replace("[time]", STIFF + "[time]"),
                                            "more than 10000 FEM sub-steps per fluid step"),
-    "solid alone too stiff": ('dim = 2\n' + '[[solid]]\nname = "s"\nelement = "t3"\nE = 1e30\nnu = 0.3\ndensity = 1000.0\nmesh = { kind = "rectangle", min = [0.8, 0.0], max = [0.9, 0.1], divisions = [2, 2] }\n[time]'.replace("[time]", "[time]\nend = 1.0"),
-                              "more than 1e+08"),
+    "solid alone too stiff": ("dim = 2\n" + STIFF + "[time]\nend = 1.0\n", "more than 1e+08"),
 }
 
 
