@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
+from . import __version__
 from .case.load import CaseError, load_case
 from .errors import OutputError, Unstable
 
 # what a run writes into its folder (``--overwrite`` removes these first, and only these)
-RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "checkpoint.h5", "vtk")
+RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "design.csv", "checkpoint.h5", "vtk", "report")
 
 # particle-steps per second assumed by `sphfem check` for its run-time estimate (2-core machine, see benchmarks/)
 ESTIMATE_RATE = 1.0e6
@@ -188,6 +189,25 @@ def cmd_check(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .results.report import COLORS, report
+
+    if args.color not in COLORS:
+        return _err(f"--color {args.color!r}: one of {list(COLORS)}")
+    times = None
+    if args.times:
+        try:
+            times = [float(x) for x in args.times.split(",")]
+        except ValueError:
+            return _err(f"--times {args.times!r}: comma-separated times in s, e.g. 0.2,0.4")
+    try:
+        page = report(args.run_dir, times, args.color, movie=not args.no_movie, progress=not args.quiet)
+    except OSError as exc:
+        raise OutputError(f"cannot write the report in {args.run_dir}: {exc.strerror or exc}") from None
+    print(f"sphfem: report: {page}", file=sys.stderr)
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import bench
 
@@ -197,6 +217,7 @@ def cmd_bench(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphfem", description="SPH free-surface flows striking obstacles")
+    p.add_argument("--version", action="version", version=f"sphfem {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a case (the embedded demo without CASE)")
     r.add_argument("case", nargs="?", help="case file (TOML)")
@@ -216,6 +237,13 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("case", nargs="?", help="case file (TOML; the demo without it)")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     c.set_defaults(func=cmd_check)
+    rp = sub.add_parser("report", help="plots, pictures of the flow, an animation and index.html in RUN_DIR/report")
+    rp.add_argument("run_dir", help="a run folder")
+    rp.add_argument("--times", help="snapshot times to draw, comma-separated (s); default four over the run")
+    rp.add_argument("--color", default="pressure", help="colour particles by pressure (default), speed or phase")
+    rp.add_argument("--no-movie", action="store_true", help="no animation")
+    rp.add_argument("--quiet", action="store_true", help="no progress bar")
+    rp.set_defaults(func=cmd_report)
     b = sub.add_parser("bench", help="time the SPHERIC Test 2 case; prints one JSON line")
     b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
     b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")

@@ -39,6 +39,7 @@ from .errors import OutputError, Unstable
 from .fem.body import SolidBody
 from .io import checkpoint
 from .io.atomic import write_json, write_text
+from .io.design import DesignTracker, design_numbers
 from .io.probes import probe_columns, probes_csv, sample_probes
 from .io.vtk import PvdSeries, write_vtu
 from .sph.system import FluidSystem, first_dt
@@ -101,6 +102,7 @@ class Simulation:
         self.timing = {"fluid": 0.0, "solids": 0.0, "transfer": 0.0}  # wall seconds spent in each part of step()
         self.probe_columns = probe_columns(case)
         self.probe_rows: list[list[float]] = []
+        self.design = self._design_tracker()
         self.dt = self._common_dt()
         self.dt_first = self.dt
         # the output loop's place: next snapshot and probe times, snapshots written, the .pvd's entries
@@ -181,6 +183,33 @@ class Simulation:
     def sample(self) -> list[float]:
         return sample_probes(self.t, self.case, self.fluid, self.solids)
 
+    def _sample_rows(self) -> None:
+        """A row of probes.csv and of design.csv at the current time."""
+        self.probe_rows.append(self.sample())
+        if self.design is not None:
+            self.design.sample(self.t, self.fluid.state, self.fluid._rho0)
+
+    def _design_tracker(self) -> DesignTracker | None:
+        """Design numbers of every obstacle and solid of a fluid case (:mod:`sphfem.io.design`)."""
+        if self.fluid is None or not (self.case.obstacle or self.solids):
+            return None
+        targets = [(o.name, k, np.asarray(o.min, float), np.asarray(o.max, float))
+                   for k, o in enumerate(self.case.obstacle)]
+        n_obst = len(self.case.obstacle)
+        for k, b in enumerate(self.solids):
+            pts = b.mesh.points
+            targets.append((b.name, n_obst + k, pts.min(axis=0), pts.max(axis=0)))
+        d = self.fluid.derived
+        return DesignTracker(d.dim, d.dx, d.h, targets, self.case.tank.size)
+
+    def design_numbers(self) -> dict:
+        if self.design is None:
+            return {}
+        targets = {name: (float(hi[1] - lo[1]) if self.case.dim == 3 else 1.0, [f[2] for f in faces])
+                   for (name, _, lo, hi), faces in zip(self.design.targets, self.design.faces)}
+        return design_numbers(self.case, self.design.columns, self.design.rows, self.probe_columns, self.probe_rows,
+                              targets)
+
     # -- checkpoint and resume -----------------------------------------------------------------------
     def checkpoint_tree(self) -> dict:
         """The state of every system and of the output loop (:mod:`sphfem.io.checkpoint`)."""
@@ -197,6 +226,8 @@ class Simulation:
         tree = {"loop": loop, "solids": {str(k): b.checkpoint() for k, b in enumerate(self.solids)}}
         if self.fluid is not None:
             tree["fluid"] = self.fluid.checkpoint()
+        if self.design is not None:
+            tree["design"] = self.design.checkpoint()
         return tree
 
     def _wall_now(self) -> float:
@@ -227,6 +258,8 @@ class Simulation:
             body.restore(tree["solids"][str(k)], f"solid[{k}]")
         if self.fluid is not None:
             self.fluid.restore(tree["fluid"])
+        if self.design is not None:
+            self.design.restore(tree["design"])
         self.t, self.steps, self.dt, self.dt_first = loop["t"], loop["steps"], loop["dt"], loop["dt_first"]
         self.next_vtk, self.next_probe, self.n_vtk = loop["next_vtk"], loop["next_probe"], loop["n_vtk"]
         out = self.case.output
@@ -289,6 +322,8 @@ class Simulation:
     def _write_probes(self) -> None:
         if self.out_dir is not None:
             write_text(self.out_dir / "probes.csv", probes_csv(self.probe_columns, self.probe_rows))
+            if self.design is not None:
+                write_text(self.out_dir / "design.csv", probes_csv(self.design.columns, self.design.rows))
 
     def summary(self, status: str, wall_s: float, compile_s: float, loop_s: float, loop_steps: int) -> dict:
         n = self.fluid.state.n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids)
@@ -299,6 +334,7 @@ class Simulation:
         else:
             out.update(n_fluid=0, n_boundary=0, removed_particles=0)
         out.update({
+            "design": self.design_numbers(),
             "solids": {b.name: {"nodes": len(b.mesh.points), "elements": len(b.mesh.cells),
                                 "element": b.mesh.element.name} for b in self.solids},
             "steps": self.steps,
@@ -354,7 +390,7 @@ class Simulation:
         t_end = case.time.end if self.dynamic else 0.0
         interval = case.output.interval
         if self.resumed_from is None:
-            self.probe_rows.append(self.sample())
+            self._sample_rows()
             if pvd is not None:
                 self._snapshot(pvd, 0)
             self.n_vtk = 1
@@ -388,7 +424,7 @@ class Simulation:
                     loop_start = time.perf_counter()
                     steps_at_loop = self.steps
                 if self.t >= self.next_probe - 1e-12:
-                    self.probe_rows.append(self.sample())
+                    self._sample_rows()
                     step = case.output.probe_interval
                     self.next_probe += step * (math.floor((self.t - self.next_probe) / step) + 1)
                 if self.t >= self.next_vtk - 1e-12:
@@ -434,7 +470,7 @@ class Simulation:
                 self.write_checkpoint()  # before the last row and snapshot: a resumed run continues the loop
             if status == "completed":
                 if self.probe_rows[-1][0] < self.t:
-                    self.probe_rows.append(self.sample())
+                    self._sample_rows()
                 if pvd is not None and pvd.entries[-1][0] < self.t:
                     self._snapshot(pvd, self.n_vtk)
         except OSError as exc:

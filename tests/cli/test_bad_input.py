@@ -94,6 +94,7 @@ BAD = {
                        'max = [0.5, 0.4]\nvelocity = [1.0, 0.0]\n', "must be flat along exactly one axis"),
     "inlet velocity along its face": (GOOD + '\n[[source]]\nname = "in"\nkind = "inlet"\nmin = [0.5, 0.3]\n'
                                       'max = [0.5, 0.4]\nvelocity = [1.0, 1.0]\n', "must be normal to its face"),
+    "misspelt key": (GOOD + "\n[physics]\nkernal = \"muller\"\n", "did you mean 'physics.kernel'?"),
     "NaN value": (GOOD.replace("end = 0.01", "end = nan"), "time.end = nan: Input should be a finite number"),
     "infinite value": (GOOD.replace("size = [1.0, 0.5]", "size = [inf, 0.5]"), "tank.size[0] = inf"),
     "more memory than the machine": (GOOD.replace("dx = 0.01", "dx = 1e-6"), "particles.dx: the case needs about"),

@@ -58,8 +58,9 @@ def test_resume_is_bit_identical(tmp_path, label):
     summary = resumed.run()
     assert summary["resumed_from"]["step"] == n and summary["steps"] == 2 * n
     assert_same_state(whole, resumed)
-    for f in ("probes.csv", "vtk/sphfem.pvd"):
-        assert (tmp_path / "whole" / f).read_text() == (tmp_path / "split" / f).read_text(), f
+    for f in ("probes.csv", "design.csv", "vtk/sphfem.pvd"):
+        if (tmp_path / "whole" / f).exists() or f != "design.csv":
+            assert (tmp_path / "whole" / f).read_text() == (tmp_path / "split" / f).read_text(), f
     if label == "rain":
         assert summary["created_particles"] > 0
         assert summary["created_particles"] == json.loads((tmp_path / "whole" / "summary.json").read_text())[

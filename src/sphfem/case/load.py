@@ -6,12 +6,14 @@ allowed; the command line prints it and exits with status 2.
 
 from __future__ import annotations
 
+import difflib
 import tomllib
+import typing
 from pathlib import Path
 from typing import Any
 
 import tomli_w
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from ..io.sensors import find_face
 from .schema import Case
@@ -31,6 +33,27 @@ def _loc(loc: tuple) -> str:
     return out
 
 
+def _known_keys(loc: tuple) -> list[str]:
+    """The keys allowed in the section at ``loc`` (list indices skipped), for a 'did you mean' hint."""
+    model = Case
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return []
+        inner = [a for a in _flatten(field.annotation) if isinstance(a, type) and issubclass(a, BaseModel)]
+        if not inner:
+            return []
+        model = inner[0]
+    return list(model.model_fields)
+
+
+def _flatten(annotation) -> list:
+    args = typing.get_args(annotation)
+    return [annotation] if not args else [x for a in args for x in _flatten(a)]
+
+
 def _describe(err: dict) -> str:
     # pydantic puts the union member or function name in the location; drop those parts
     loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
@@ -40,7 +63,9 @@ def _describe(err: dict) -> str:
     if kind == "extra_forbidden":
         tables = value if isinstance(value, list) else [value]
         what = "section" if value and all(isinstance(v, dict) for v in tables) else "key"
-        return f"{key}: unknown {what}; see docs/case-reference.md for the keys allowed"
+        near = difflib.get_close_matches(str(loc[-1]), _known_keys(loc[:-1]), n=1, cutoff=0.6)
+        hint = f"did you mean {_loc(loc[:-1] + (near[0],))!r}? " if near else ""
+        return f"{key}: unknown {what}; {hint}see docs/case-reference.md for the keys allowed"
     if kind == "missing":
         what = "section" if key.count(".") == 0 and key in Case.model_fields and key not in ("dim", "title") else "key"
         return f"{key}: missing {what}"
@@ -186,11 +211,17 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"probe[{k}].name = {pr.name!r}: must be unique and not 't'")
         if pr.kind == "force" and pr.obstacle not in names and pr.solid not in solid_names:
             raise CaseError(f"probe[{k}]: 'force' needs obstacle = one of {names} or solid = one of {solid_names}")
-        if pr.position is not None and pr.kind in ("pressure", "height"):
+        if pr.position is not None and pr.kind in ("pressure", "height", "velocity"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):
                     raise CaseError(f"probe[{k}].position = {pr.position}: outside the tank {tank}")
         _check_sensor(case, k, pr)
+    velocity_probes = [p.name for p in case.probe if p.kind == "velocity"]
+    for key, items in (("obstacle", case.obstacle), ("solid", case.solid)):
+        for k, item in enumerate(items):
+            if item.approach is not None and item.approach not in velocity_probes:
+                raise CaseError(f"{key}[{k}].approach = {item.approach!r}: needs the name of a 'velocity' probe "
+                                f"(have {velocity_probes})")
     lo, hi = case.physics.density_limits
     if not 0 < lo < 1 < hi:
         raise CaseError(f"physics.density_limits = {[lo, hi]}: needs 0 < lo < 1 < hi (fractions of rho0)")

@@ -105,11 +105,16 @@ class Source(Section):
     seed: int = _f(0, "rain: seed of the order in which the drop positions are filled", "", ge=0)
 
 
+APPROACH_HELP = ("name of a 'velocity' probe upstream: its velocity and flow depth over the impact give the "
+                 "impact coefficient alpha = F / (rho v^2 h w) and the Froude number in the design numbers")
+
+
 class Obstacle(Section):
     name: str = _f(..., "name used by probes (kind = 'force')")
     type: Literal["rigid"] = _f("rigid", "'rigid': fixed boundary particles")
     min: list[float] = _f(..., "lower corner of the box", "m")
     max: list[float] = _f(..., "upper corner of the box", "m")
+    approach: str | None = _f(None, APPROACH_HELP)
 
 
 class Physics(Section):
@@ -249,6 +254,7 @@ class Solid(Section):
         None, "dynamic analysis: start at rest in equilibrium under the case's loads (gravity, nodal, pressure, "
         "traction; a static solve, Newton iterations for svk / neo_hookean) or 'unloaded' (u = 0: the loads then "
         "set the body ringing); default 'static' for an elastic obstacle in a fluid case, else 'unloaded'")
+    approach: str | None = _f(None, "in a fluid case: " + APPROACH_HELP)
     fix: list[Fix] = Field(default_factory=list, description="held nodes ([[solid.fix]] tables)")
     load: list[Load] = Field(default_factory=list, description="loads ([[solid.load]] tables)")
 
@@ -261,8 +267,8 @@ class Coupling(Section):
     )
 
 
-ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass", "displacement", "von_mises_max",
-                    "reaction"]
+ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass", "velocity", "displacement",
+                    "von_mises_max", "reaction"]
 
 
 class Probe(Section):
@@ -271,7 +277,7 @@ class Probe(Section):
     kind: ProbeKind = _f(..., "what is measured")
     position: list[float] | None = _f(
         None,
-        "'pressure', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D",
+        "'pressure', 'velocity', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D",
         "m",
     )
     obstacle: str | None = _f(None, "'force': name of the rigid obstacle")
@@ -360,7 +366,7 @@ class Case(Section):
         if self.physics.gravity is not None:
             checks.append(("physics.gravity", self.physics.gravity, d))
         for k, pr in enumerate(self.probe):
-            if pr.kind in ("pressure", "displacement"):
+            if pr.kind in ("pressure", "velocity", "displacement"):
                 checks.append((f"probe[{k}].position", pr.position, d))
             elif pr.kind == "height":
                 checks.append((f"probe[{k}].position", pr.position, d - 1))

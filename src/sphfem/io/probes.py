@@ -19,6 +19,13 @@ kinetic_energy
     sum 1/2 m |v|^2 over fluid particles (J, or J/m in 2-D).
 mass
     total fluid mass (kg, or kg/m in 2-D).
+velocity
+    Shepard-normalised kernel average of fluid velocity at a point (m/s; 0 when dry), and the flow depth there
+    (the free-surface elevation above the floor at the point's horizontal position, as ``height``): columns
+    NAME_x, NAME_y(, NAME_z), NAME_depth. The depth is the wetted extent of the vertical line through the point:
+    the surface elevation when the wet part starts within 2h of the floor (a flow on the floor), else the fluid
+    volume per unit area along the line, the integral of the kernel volume fraction (the thickness of a jet,
+    exact for a uniform layer however thin against the kernel). The approach flow of an obstacle's design numbers.
 displacement
     displacement of a solid at a point of its reference configuration (m), columns NAME_x, NAME_y(, NAME_z).
 von_mises_max
@@ -40,7 +47,7 @@ from .sensors import WindowMean, face_points
 AXES = "xyz"
 
 
-FLUID_KINDS = ("pressure", "height", "front", "force", "kinetic_energy", "mass")
+FLUID_KINDS = ("pressure", "height", "front", "force", "kinetic_energy", "mass", "velocity")
 VECTOR_KINDS = ("force", "displacement", "reaction")
 
 
@@ -49,6 +56,8 @@ def probe_columns(case: Case) -> list[str]:
     for pr in case.probe:
         if pr.kind in VECTOR_KINDS:
             columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)]
+        elif pr.kind == "velocity":
+            columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)] + [f"{pr.name}_depth"]
         else:
             columns.append(pr.name)
     return columns
@@ -91,11 +100,16 @@ class ProbeSet:
         self._zs = np.arange(0.0, 1.25 * height, 0.25 * self.dx)
         lines = []
         for pr in case.probe:
-            if pr.kind == "height":
+            if pr.kind in ("height", "velocity"):
                 line = np.zeros((self._zs.size, 3))
-                line[:, : self.dim - 1] = pr.position
+                line[:, : self.dim - 1] = pr.position[: self.dim - 1]
                 line[:, self.dim - 1] = self._zs
                 lines.append(line)
+        self._vel_points = np.zeros((0, 3))
+        vel = [pr.position for pr in case.probe if pr.kind == "velocity"]
+        if vel:
+            self._vel_points = np.zeros((len(vel), 3))
+            self._vel_points[:, : self.dim] = vel
         self._lines = np.concatenate(lines) if lines else np.zeros((0, 3))
         self._phase = [phase_of(case, pr.material) if pr.material is not None else -1 for pr in case.probe]
         # pressure sensors: the points of each face (one point without a face), and the loggers that average in time
@@ -132,13 +146,15 @@ class ProbeSet:
                 lg.add(t, dt, float(v))
 
     def _sums(self, points: np.ndarray, s: Particles, field: np.ndarray, cells) -> tuple[np.ndarray, np.ndarray]:
+        """Kernel sums at ``points``: sum V W and sum V W field (``field`` (N,) or (N, k): columns)."""
         g = cells.grid
+        cols = field.reshape(field.shape[0], -1)
         ws = np.zeros(points.shape[0])
-        fs = np.zeros((points.shape[0], 1))
+        fs = np.zeros((points.shape[0], cols.shape[1]))
         if points.shape[0]:
-            kernel_sums(points, s.pos, s.rho, s.mass, field[:, None], s.fluid, cells.offsets, g.args,
+            kernel_sums(points, s.pos, s.rho, s.mass, np.ascontiguousarray(cols), s.fluid, cells.offsets, g.args,
                         self.kernel, self.h, self.dim, ws, fs, NO_MOMENTS, NO_GRAD)
-        return ws, fs[:, 0]
+        return ws, fs if field.ndim == 2 else fs[:, 0]
 
     def sample(self, s: Particles, cells) -> list:
         """Values of the fluid probes, in case order (force probes as a list). ``cells`` holds ``s``'s offsets."""
@@ -147,7 +163,8 @@ class ProbeSet:
         pressure = self._sensor_pressures(s, cells)
         lw, _ = self._sums(self._lines, s, s.p, cells)
         lw = lw.reshape(-1, self._zs.size) if self._zs.size else lw
-        ip = ih = 0
+        vw, vf = self._sums(self._vel_points, s, s.vel, cells)
+        ip = ih = iv = 0
         for pr, phase in zip(self.case.probe, self._phase):
             fl = (s.fluid == 1) if phase < 0 else (s.fluid == 1) & (s.phase == phase)
             if pr.kind == "pressure":
@@ -157,6 +174,11 @@ class ProbeSet:
             elif pr.kind == "height":
                 row.append(self._surface(lw[ih]))
                 ih += 1
+            elif pr.kind == "velocity":
+                v = vf[iv] / vw[iv] if vw[iv] > 0.05 else np.zeros(3)
+                row.append([float(x) for x in v[: self.dim]] + [self._depth(lw[ih])])
+                ih += 1
+                iv += 1
             elif pr.kind == "front":
                 near = fl & (s.pos[:, vert] < 2.0 * self.h - 0.5 * self.dx)
                 row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
@@ -170,6 +192,15 @@ class ProbeSet:
             elif pr.kind == "mass":
                 row.append(float(np.sum(s.mass[fl])))
         return row
+
+    def _depth(self, w: np.ndarray) -> float:
+        """Wetted extent of a vertical line (see ``velocity`` in the module docstring)."""
+        wet = np.nonzero(w >= 0.5)[0]
+        if wet.size == 0:
+            return 0.0
+        if self._zs[wet[0]] < 2.0 * self.h:
+            return self._surface(w)
+        return float(np.sum(w) * (self._zs[1] - self._zs[0]))  # volume per unit area: a jet's thickness
 
     def _surface(self, w: np.ndarray) -> float:
         wet = np.nonzero(w >= 0.5)[0]
