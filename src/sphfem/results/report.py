@@ -14,7 +14,6 @@ Writes ``RUN_DIR/report/``:
 from __future__ import annotations
 
 import html
-import math
 import shutil
 from pathlib import Path
 
@@ -135,7 +134,10 @@ def snapshot_figure(run: Run, t: float, files: dict[str, Path], color: str, limi
     sc = None
     for ax, (i, j, label) in zip(axes[0], views):
         if "boundary" in files:
-            pts, _ = _points(files["boundary"])
+            pts, bdata = _points(files["boundary"])
+            if dim == 3:  # the tank's walls would hide the flow: its outline, and the obstacles' particles
+                pts = pts[np.asarray(bdata["body"]) >= 0]
+                ax.add_patch(plt.Rectangle((0, 0), size[i], size[j], fill=False, ec="0.4", lw=1))
             ax.scatter(pts[:, i], pts[:, j], s=dot, c="0.65", lw=0, rasterized=True)
         if "fluid" in files:
             pts, data = _points(files["fluid"])
