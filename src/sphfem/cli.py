@@ -26,8 +26,6 @@ from .errors import OutputError, Unstable
 # what a run writes into its folder (``--overwrite`` removes these first, and only these)
 RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "design.csv", "checkpoint.h5", "vtk", "report")
 
-# particle-steps per second assumed by `sphfem check` for its run-time estimate (2-core machine, see benchmarks/)
-ESTIMATE_RATE = 1.0e6
 
 
 def _err(msg: str) -> int:
@@ -152,13 +150,14 @@ def cmd_check(args) -> int:
     lines.append(f"case        {case.title}")
     lines.append(f"dimension   {case.dim}-D")
     dts = []
-    work = 0
+    particles = 0
+    elements = []  # (elements, stable dt) of each dynamic solid
     if case.fluid:
         state, d = build_particles(case)
         n_fluid = int(state.fluid.sum())
         ph = case.physics
         dts.append(first_dt(case))
-        work += state.n
+        particles = state.n
         lines.append(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
         lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
         lines.append(f"c0          {d.c0:.6g} m/s")
@@ -173,7 +172,8 @@ def cmd_check(args) -> int:
         body = SolidBody(case, k, base, dts[0] if case.fluid else None)
         if not body.static and not subcycle:
             dts.append(body.dt_next)
-        work += len(body.mesh.points)
+        if not body.static:
+            elements.append((len(body.mesh.cells), body.dt_next))
         step = "static" if body.static else f"dynamic, stable dt {body.dt_next:.4g} s"
         if subcycle and dts:
             step += f", ~{math.ceil(dts[0] / body.dt_next)} sub-steps per fluid step"
@@ -184,9 +184,33 @@ def cmd_check(args) -> int:
         dt = min(dts)
         steps = case.time.end / dt
         lines.append(f"first dt    {dt:.4g} s  (~{steps:.0f} steps to t = {case.time.end:g} s)")
-        lines.append(f"estimate    ~{steps * work / ESTIMATE_RATE:.0f} s at {ESTIMATE_RATE:.0e} particle-steps/s")
+        lines.append(_estimate(case, steps, dt, particles, elements))
     print("\n".join(lines))
     return 0
+
+
+def _estimate(case, steps: float, dt: float, particles: int, elements: list[tuple[int, float]]) -> str:
+    """The run time from the rates measured on this machine (:mod:`sphfem.rates`), FEM sub-steps included."""
+    import numba
+
+    from . import rates
+
+    known = rates.load()
+    threads = numba.get_num_threads()
+    sph = known.get(rates.sph_key(case.dim, threads))
+    fem = known.get(rates.fem_key(threads))
+    # each body takes ceil(dt / dt_body) sub-steps per common step
+    element_steps = steps * sum(n * math.ceil(dt / d * (1 - 1e-12)) for n, d in elements)
+    seconds = steps * particles / (sph or rates.ASSUMED_RATE) + element_steps / (fem or rates.ASSUMED_FEM_RATE)
+    parts = []
+    if particles:
+        parts.append(f"{sph or rates.ASSUMED_RATE:.3g} particle-steps/s " + ("measured" if sph else "assumed"))
+    if elements:
+        parts.append(f"{element_steps:.3g} FEM element-steps at {fem or rates.ASSUMED_FEM_RATE:.3g}/s "
+                     + ("measured" if fem else "assumed"))
+    note = "" if (sph or not particles) and (fem or not elements) else \
+        "; no run measured on this machine yet: a run or `sphfem bench` measures it"
+    return f"estimate    ~{seconds:.0f} s ({', '.join(parts)} at {threads} threads{note})"
 
 
 def cmd_report(args) -> int:
@@ -209,9 +233,14 @@ def cmd_report(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    import numba
+
+    from . import rates
     from .bench import bench
 
-    print(json.dumps(bench(args.particles, args.steps)))
+    result = bench(args.particles, args.steps)
+    rates.record(rates.sph_key(3, numba.get_num_threads()), result["particle_steps_per_s"])
+    print(json.dumps(result))
     return 0
 
 

@@ -31,7 +31,7 @@ from typing import Callable
 import numba as nb
 import numpy as np
 
-from . import __version__
+from . import __version__, rates
 from .budget import check_memory
 from .case.load import CaseError, load_case, resolved_toml
 from .case.schema import Case
@@ -100,6 +100,7 @@ class Simulation:
         self.steps = 0
         self.hooks: list[Callable[["Simulation"], None]] = []
         self.timing = {"fluid": 0.0, "solids": 0.0, "transfer": 0.0}  # wall seconds spent in each part of step()
+        self.element_steps = 0  # FEM element-steps taken (sub-steps included), for the measured rate
         self.probe_columns = probe_columns(case)
         self.probe_rows: list[list[float]] = []
         self.design = self._design_tracker()
@@ -154,7 +155,10 @@ class Simulation:
             c.forces_to_nodes(self.fluid.state)
         t1 = clock()
         for body in self.solids:
-            body.step(dt, t_new, max(1, math.ceil(dt / body.dt_next * (1 - 1e-12))))
+            n = max(1, math.ceil(dt / body.dt_next * (1 - 1e-12)))
+            body.step(dt, t_new, n)
+            if not body.static:
+                self.element_steps += n * len(body.mesh.cells)
         t2 = clock()
         for c in self.couplings:
             c.move_particles(self.fluid.state, dt)
@@ -325,6 +329,13 @@ class Simulation:
             if self.design is not None:
                 write_text(self.out_dir / "design.csv", probes_csv(self.design.columns, self.design.rows))
 
+    def _record_rates(self, summary: dict) -> None:
+        threads = nb.get_num_threads()
+        if self.fluid is not None:
+            rates.record(rates.sph_key(self.case.dim, threads), summary["particle_steps_per_s"])
+        if self.element_steps and self.timing["solids"] > 0:
+            rates.record(rates.fem_key(threads), self.element_steps / self.timing["solids"])
+
     def summary(self, status: str, wall_s: float, compile_s: float, loop_s: float, loop_steps: int) -> dict:
         n = self.fluid.state.n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids)
         rate = n * loop_steps / loop_s if loop_s > 0 and loop_steps > 0 else 0.0
@@ -476,6 +487,8 @@ class Simulation:
         except OSError as exc:
             status = f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
         summary = self.summary(status, wall, compile_s, loop_s, loop_steps)
+        if loop_steps >= 100:
+            self._record_rates(summary)
         if out is not None:
             try:
                 self._write_probes()

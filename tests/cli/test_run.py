@@ -139,3 +139,22 @@ def test_bench_prints_one_json_line():
         assert out[key] > 0
     assert 4000 < out["particles"] < 16000
     assert 100 < out["neighbours_mean"] < 250  # h = sqrt(3) dx in 3-D: ~170 within 2h in the bulk
+
+
+def test_check_estimates_from_a_rate_measured_here(tmp_path, monkeypatch, capsys):
+    """Before any run the estimate says its rate is assumed; after a run it uses the rate that run measured."""
+    from sphfem import rates
+    from sphfem.cli import main
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # numba's cache folder is set at import: unmoved
+    case = str(CASES / "dam_break_elastic_plate_2d.toml")
+    assert main(["check", case]) == 0
+    assert "assumed" in capsys.readouterr().out
+    sim = Simulation(load_case(case, ["time.max_steps=120", "output.vtk=false"]), tmp_path / "run", CASES)
+    summary = sim.run()
+    measured = rates.load()
+    assert measured[rates.sph_key(2, summary["threads"])] == summary["particle_steps_per_s"]
+    assert main(["check", case]) == 0
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("estimate")][0]
+    assert "assumed" not in line and f"{summary['particle_steps_per_s']:.3g} particle-steps/s measured" in line
+    assert "FEM element-steps" in line
