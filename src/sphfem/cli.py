@@ -232,6 +232,21 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from .results.sweep import sweep
+
+    if args.case is None or not Path(args.case).exists():
+        return _err(f"sweep: {args.case}: no such case file")
+    if not args.vary:
+        return _err("sweep: give at least one --vary KEY=V1,V2,...")
+    if args.ensemble < 1:
+        return _err(f"--ensemble {args.ensemble}: must be >= 1")
+    path = sweep(args.case, args.vary, args.zip, args.ensemble, Path(args.out) if args.out else None, args.scheduler,
+                 args.workers, args.set, echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
+    print(f"sphfem: sweep: {path}", file=sys.stderr)
+    return 0
+
+
 def cmd_bench(args) -> int:
     import numba
 
@@ -273,6 +288,16 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-movie", action="store_true", help="no animation")
     rp.add_argument("--quiet", action="store_true", help="no progress bar")
     rp.set_defaults(func=cmd_report)
+    sw = sub.add_parser("sweep", help="run variants of a case on Dask (a parameter study, an ensemble)")
+    sw.add_argument("case", help="case file (TOML)")
+    sw.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help="values of a case key")
+    sw.add_argument("--zip", action="store_true", help="pair the --vary lists element by element, not all combinations")
+    sw.add_argument("--ensemble", type=int, default=1, help="runs per variant with jittered initial particles")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a key in every variant")
+    sw.add_argument("--out", help="sweep folder (default runs/<case name>-sweep)")
+    sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
+    sw.add_argument("--workers", type=int, help="local cluster: one-thread workers (default: one per core)")
+    sw.set_defaults(func=cmd_sweep)
     b = sub.add_parser("bench", help="time the SPHERIC Test 2 case; prints one JSON line")
     b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
     b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")

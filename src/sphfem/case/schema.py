@@ -41,6 +41,9 @@ class Particles(Section):
         "offset every second wall layer by half a spacing (Crespo et al. 2007); default on in 2-D, off in 3-D, "
         "where staggered layers leave uneven edges and corners that keep a tank at rest moving",
     )
+    jitter: float = _f(0.0, "random displacement of each initial fluid particle along each axis, uniform in "
+                       "[-jitter, jitter] dx (members of an ensemble: `sphfem sweep --ensemble`)", "", ge=0.0, le=0.25)
+    seed: int = _f(0, "seed of the jitter", "", ge=0)
 
 
 class Tank(Section):

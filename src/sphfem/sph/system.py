@@ -95,6 +95,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
     xf = np.concatenate(fluid_parts)
+    if case.particles.jitter > 0:  # an ensemble member: the same lattice, shuffled a little (seeded)
+        rng = np.random.default_rng(case.particles.seed)
+        xf = xf + rng.uniform(-case.particles.jitter, case.particles.jitter, xf.shape) * dx
     phase_f = np.concatenate(fluid_phase)
     periodic = case.tank.periodic or [False] * dim
     walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
