@@ -88,3 +88,35 @@ def test_read_run_gives_the_probes_and_the_summary(tmp_path):
     assert np.allclose(run.probes["t"], [r[0] for r in sim.probe_rows], rtol=1e-8)
     t, files = run.snapshot_near(0.006)
     assert t == pytest.approx(0.005, abs=2e-4) and files["fluid"].exists()  # the first step at or after 0.005 s
+
+
+@pytest.mark.browser
+def test_report_in_a_real_browser(tmp_path):
+    """Headless Chromium (Debian's `chromium`) loads the page: every image decodes, and the screenshot shows the
+    plots (a good part of the page is drawn, not a blank or broken layout)."""
+    import shutil
+
+    browser = shutil.which("chromium") or shutil.which("chromium-browser")
+    if browser is None:
+        pytest.skip("no chromium (apt install chromium)")
+    out = tmp_path / "run"
+    Simulation(load_case(CASES / "dam_break_elastic_plate_2d.toml", ["particles.dx=0.02", "time.end=0.03",
+                                                                     "output.interval=0.01"]), out, CASES).run()
+    page = report(out)
+    check = page.with_name("check.html")
+    script = ("<script>window.onload=function(){var im=[].slice.call(document.images);document.title='loaded:'+"
+              "im.filter(function(i){return i.complete&&i.naturalWidth>0}).length+'/'+im.length;}</script></body>")
+    check.write_text(page.read_text().replace("</body>", script))
+    flags = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=5000"]
+    dom = subprocess.run(flags + ["--dump-dom", check.as_uri()], capture_output=True, text=True, timeout=120).stdout
+    n = len(list((out / "report").glob("*.png"))) + len(list((out / "report").glob("*.gif")))
+    assert f"<title>loaded:{n}/{n}</title>" in dom
+    shot = tmp_path / "page.png"
+    subprocess.run(flags + [f"--screenshot={shot}", "--window-size=1280,2400", page.as_uri()], capture_output=True,
+                   timeout=120)
+    img = np.asarray(Image.open(shot).convert("L"), float) / 255
+    assert img.shape == (2400, 1280)
+    drawn = img < 0.9
+    assert drawn.mean() > 0.015  # text, tables, axes and curves (0.028 measured), not an empty page
+    plots = drawn[1200:, 20:830]  # below the tables: the plots, 800 pixels wide in the left column
+    assert plots.mean() > 0.01 and drawn[1200:, 900:].mean() < 0.2 * plots.mean()  # not squeezed or spilled

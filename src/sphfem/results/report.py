@@ -126,7 +126,7 @@ def snapshot_figure(run: Run, t: float, files: dict[str, Path], color: str, limi
     spans = [(1.1 * size[i], (1.1 if j != dim - 1 else 1.3) * size[j]) for i, j, _ in views]
     width = FIGSIZE[0] if dim == 2 else 1.6 * FIGSIZE[0]
     panel = 0.78 * width / sum(w for w, _ in spans)  # inches per metre, shared by the views
-    height = max(3.0, panel * max(hgt for _, hgt in spans) + 1.4)
+    height = max(3.0, panel * max(hgt for _, hgt in spans) + 1.0)
     fig, axes = plt.subplots(1, len(views), figsize=(width, height), dpi=DPI, squeeze=False,
                              gridspec_kw={"width_ratios": [w for w, _ in spans]})
     field, unit = COLORS[color]
