@@ -5,7 +5,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"
-REFERENCE = ROOT / "validation" / "reference"
+REFERENCE = ROOT / "src" / "sphfem" / "reference"
 
 
 def read_probes(path: Path) -> dict[str, np.ndarray]:

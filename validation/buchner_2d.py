@@ -1,7 +1,7 @@
 """Validation: Buchner (2002) 2-D dam break against a wall, in the setup of Marrone et al. (2011).
 
 Runs cases/buchner_dam_break_2d.toml at H/dx = RESOLUTION and compares the far-wall pressure P1 (the sensor face,
-9 mm, averaged at 1 kHz) with Buchner's record (validation/reference/buchner_2002_pressure_P1.csv):
+9 mm, averaged at 1 kHz) with Buchner's record (src/sphfem/reference/buchner_2002_pressure_P1.csv):
 
 * first-impact peak: largest p/(rho g H) for t sqrt(g/H) in [2.3, 3.6] (experiment 0.687 at 2.77)
 * arrival: first time p/(rho g H) exceeds 0.1 (experiment, interpolated: 2.49)
@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 from common import run_case, save_run
 
+from sphfem.paths import REFERENCE
+
 HERE = Path(__file__).parent
 H, G, RHO = 0.6, 9.81, 1000.0
 PEAK_WINDOW = (2.3, 3.6)
@@ -28,7 +30,7 @@ ARRIVAL_LEVEL = 0.1
 
 
 def reference() -> tuple[np.ndarray, np.ndarray]:
-    ref = np.loadtxt(HERE / "reference" / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
+    ref = np.loadtxt(REFERENCE / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
     return ref[:, 0], ref[:, 1]
 
 

@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 from common import run_case, save_run
 
+from sphfem.paths import REFERENCE
+
 HERE = Path(__file__).parent
 A, G = 0.05715, 9.81
 T_END = 6.0
@@ -28,8 +30,8 @@ def rms_rel(t_star, z, ref, t_max):
 
 
 def references():
-    mm = np.loadtxt(HERE / "reference" / "martin_moyce_1952_n2_a2.25in.csv", delimiter=",", skiprows=1)
-    ko = np.loadtxt(HERE / "reference" / "koshizuka_oka_1996.csv", delimiter=",", skiprows=1)
+    mm = np.loadtxt(REFERENCE / "martin_moyce_1952_n2_a2.25in.csv", delimiter=",", skiprows=1)
+    ko = np.loadtxt(REFERENCE / "koshizuka_oka_1996.csv", delimiter=",", skiprows=1)
     return mm, ko
 
 

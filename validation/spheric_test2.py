@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 from common import run_case
 
+from sphfem.paths import REFERENCE
+
 HERE = Path(__file__).parent
 MEAN_WINDOW = (0.5, 1.5)
 
@@ -30,7 +32,7 @@ def nmae(t, sim, t_ref, ref):
 
 
 def reference():
-    return np.genfromtxt(HERE / "reference" / "spheric_test2_kleefsman_2005.csv", delimiter=",", names=True)
+    return np.genfromtxt(REFERENCE / "spheric_test2_kleefsman_2005.csv", delimiter=",", names=True)
 
 
 def metrics_of(sim, ref) -> dict:

@@ -20,6 +20,7 @@ import numpy as np  # noqa: E402
 from common import save  # noqa: E402
 
 from sphfem.case import load_case  # noqa: E402
+from sphfem.paths import REFERENCE  # noqa: E402
 from sphfem.simulation import Simulation  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -49,7 +50,7 @@ def main() -> None:
                       f"time.end={args.end}", "output.interval=0.5"])
     summary = Simulation(case, args.out).run(progress=True)
     sim = np.genfromtxt(Path(args.out) / "probes.csv", delimiter=",", names=True)
-    ref = np.genfromtxt(HERE / "reference" / "turek_hron_csm3_point_A.csv", delimiter=",", names=True)
+    ref = np.genfromtxt(REFERENCE / "turek_hron_csm3_point_A.csv", delimiter=",", names=True)
     m, a, f = mean_amp_freq(sim["t"], sim["A_y"], 0.0)
     mr, ar, fr = mean_amp_freq(ref["time"], ref["Uy"], 0.0)
     pub = {"mean_mm": -63.607, "amplitude_mm": 65.160, "frequency_hz": 1.0995}

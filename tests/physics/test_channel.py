@@ -1,4 +1,4 @@
-"""Periodic channels against their analytic series (validation/reference/README.md): transient Poiseuille flow
+"""Periodic channels against their analytic series (src/sphfem/reference/README.md): transient Poiseuille flow
 (Morris, Fox & Zhu 1997) and Couette start-up, through the shipped case files. Target of issue 4: the largest
 error below 2 % of the steady peak speed at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state.
 Measured at dx = d/40: Poiseuille 0.5, 0.6, 0.8, 1.1, 1.7 %; Couette 0.4, 0.4, 0.4, 0.2, 0.0 %.

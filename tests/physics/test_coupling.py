@@ -9,7 +9,7 @@ from sphfem.fem.mesh import Mesh
 from sphfem.simulation import Simulation
 from tests.conftest import CASES, read_probes
 
-W_ANALYTIC = -7.06e-5  # clamped strip, q = g (rho H + rho_s h), nu = 0.3 (validation/reference/README.md)
+W_ANALYTIC = -7.06e-5  # clamped strip, q = g (rho H + rho_s h), nu = 0.3 (src/sphfem/reference/README.md)
 
 
 def fluid_inside_body(sim, body) -> int:
