@@ -20,51 +20,18 @@ from pathlib import Path
 import numpy as np
 from common import run_case, save_run
 
-from sphfem.paths import REFERENCE
+from sphfem.results.benchmarks import BUCHNER_H, buchner_metrics, buchner_reference
 
 HERE = Path(__file__).parent
-H, G, RHO = 0.6, 9.81, 1000.0
-PEAK_WINDOW = (2.3, 3.6)
-QUASI_STATIC = (3.3, 5.0)
-ARRIVAL_LEVEL = 0.1
+H, G, RHO = BUCHNER_H, 9.81, 1000.0
 
 
 def reference() -> tuple[np.ndarray, np.ndarray]:
-    ref = np.loadtxt(REFERENCE / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
-    return ref[:, 0], ref[:, 1]
-
-
-def arrival(t, p) -> float:
-    k = int(np.argmax(p > ARRIVAL_LEVEL))
-    if p[k] <= ARRIVAL_LEVEL:
-        return float("nan")
-    if k == 0:
-        return float(t[0])
-    return float(t[k - 1] + (ARRIVAL_LEVEL - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1]))
-
-
-def window_mean(t, p, lo, hi) -> float:
-    """Time average over [lo, hi] of a signal sampled at the times t (trapezoid rule on the interpolated signal)."""
-    tt = np.linspace(lo, hi, 2001)
-    return float(np.mean(np.interp(tt, t, p)))
+    return buchner_reference()
 
 
 def metrics_of(t_star, p1, point) -> dict:
-    tr, pr = reference()
-    out = {}
-    for name, (t, p) in {"sim": (t_star, p1), "exp": (tr, pr)}.items():
-        sel = (t >= PEAK_WINDOW[0]) & (t <= PEAK_WINDOW[1])
-        k = int(np.argmax(np.where(sel, p, -np.inf)))
-        out[f"P1_peak_{name}"] = float(p[k])
-        out[f"P1_peak_t_{name}"] = float(t[k])
-        out[f"P1_arrival_{name}"] = arrival(t, p)
-        out[f"P1_quasi_static_{name}"] = window_mean(t, p, *QUASI_STATIC)
-    sel = (t_star >= PEAK_WINDOW[0]) & (t_star <= PEAK_WINDOW[1])
-    out["P1_point_peak_sim"] = float(np.max(point[sel]))
-    out["P1_peak_rel_err"] = out["P1_peak_sim"] / out["P1_peak_exp"] - 1.0
-    out["P1_arrival_rel_err"] = out["P1_arrival_sim"] / out["P1_arrival_exp"] - 1.0
-    out["P1_quasi_static_rel_err"] = out["P1_quasi_static_sim"] / out["P1_quasi_static_exp"] - 1.0
-    return out
+    return buchner_metrics(t_star, p1, point)
 
 
 def run(resolution: int, out: str, overrides=(), end: float = 1.8) -> dict:

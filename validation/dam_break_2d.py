@@ -16,41 +16,19 @@ from pathlib import Path
 import numpy as np
 from common import run_case, save_run
 
-from sphfem.paths import REFERENCE
+from sphfem.results.benchmarks import DAM_BREAK_A, dam_break_metrics, dam_break_references
 
 HERE = Path(__file__).parent
-A, G = 0.05715, 9.81
+A, G = DAM_BREAK_A, 9.81
 T_END = 6.0
 
 
-def rms_rel(t_star, z, ref, t_max):
-    sel = (ref[:, 0] > 0) & (ref[:, 0] <= min(t_max, t_star[-1]))
-    zi = np.interp(ref[sel, 0], t_star, z)
-    return float(np.sqrt(np.mean(((zi - ref[sel, 1]) / ref[sel, 1]) ** 2)))
-
-
 def references():
-    mm = np.loadtxt(REFERENCE / "martin_moyce_1952_n2_a2.25in.csv", delimiter=",", skiprows=1)
-    ko = np.loadtxt(REFERENCE / "koshizuka_oka_1996.csv", delimiter=",", skiprows=1)
-    return mm, ko
+    return dam_break_references()
 
 
 def metrics_of(t_star, z) -> dict:
-    mm, ko = references()
-    late = t_star >= 4.0
-    speed = float(np.polyfit(t_star[late], z[late], 1)[0]) if late.sum() > 2 else float("nan")
-    # the data's speed over the same T range (Martin & Moyce's points from T = 4 to the run's end)
-    sel = (mm[:, 0] >= 4.0) & (mm[:, 0] <= t_star[-1] + 0.5)
-    data_speed = float(np.polyfit(mm[sel, 0], mm[sel, 1], 1)[0])
-    return {
-        "rms_rel_martin_moyce_T_le_3": rms_rel(t_star, z, mm, 3.0),
-        "rms_rel_martin_moyce_all": rms_rel(t_star, z, mm, 99.0),
-        "rms_rel_koshizuka_oka_T_le_3": rms_rel(t_star, z, ko, 3.0),
-        "front_speed_T_ge_4_dZ_dT": speed,
-        "front_speed_martin_moyce_dZ_dT": data_speed,
-        "front_speed_rel_err": speed / data_speed - 1.0,
-        "ritter_speed_dZ_dT": 2.0,
-    }
+    return dam_break_metrics(t_star, z)
 
 
 def run(resolution: int, out: str, overrides=()) -> dict:

@@ -16,50 +16,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
 from common import run_case
 
-from sphfem.paths import REFERENCE
+from sphfem.results.benchmarks import SPHERIC_MEAN_WINDOW, spheric_metrics, spheric_reference
 
 HERE = Path(__file__).parent
-MEAN_WINDOW = (0.5, 1.5)
-
-
-def nmae(t, sim, t_ref, ref):
-    sel = t_ref <= t[-1]
-    s = np.interp(t_ref[sel], t, sim)
-    return float(np.mean(np.abs(s - ref[sel])) / np.max(np.abs(ref[sel])))
+MEAN_WINDOW = SPHERIC_MEAN_WINDOW
 
 
 def reference():
-    return np.genfromtxt(REFERENCE / "spheric_test2_kleefsman_2005.csv", delimiter=",", names=True)
+    return spheric_reference()
 
 
 def metrics_of(sim, ref) -> dict:
-    t, tr = sim["t"], ref["t_s"]
-    p1 = sim["P1"]
-    k = int(np.argmax(p1))
-    m = {}
-    for name in ("H1", "H2", "H3", "H4"):
-        m[f"nmae_{name}"] = nmae(t, sim[name], tr, ref[f"{name}_m"])
-    m.update({
-        "P1_peak_Pa": float(p1[k]),
-        "P1_peak_t_s": float(t[k]),
-        "P1_arrival_t_s": float(t[np.argmax(p1 > 1000.0)]) if np.any(p1 > 1000.0) else float("nan"),
-        "P1_point_peak_Pa": float(np.max(sim["P1_point"])),
-        "P1_peak_exp_Pa": float(np.max(ref["P1_Pa"])),
-        "P1_peak_exp_t_s": float(tr[np.argmax(ref["P1_Pa"])]),
-        "P1_arrival_exp_t_s": float(tr[np.argmax(ref["P1_Pa"] > 1000.0)]),
-    })
-    m["P1_peak_rel_err"] = m["P1_peak_Pa"] / m["P1_peak_exp_Pa"] - 1.0
-    m["P1_arrival_err_s"] = m["P1_arrival_t_s"] - m["P1_arrival_exp_t_s"]
-    if t[-1] >= MEAN_WINDOW[1]:
-        sel, selr = (t >= MEAN_WINDOW[0]) & (t <= MEAN_WINDOW[1]), (tr >= MEAN_WINDOW[0]) & (tr <= MEAN_WINDOW[1])
-        m["P1_mean_0.5_1.5_Pa"] = float(p1[sel].mean())
-        m["P1_mean_0.5_1.5_exp_Pa"] = float(ref["P1_Pa"][selr].mean())
-        m["P1_mean_rel_err"] = m["P1_mean_0.5_1.5_Pa"] / m["P1_mean_0.5_1.5_exp_Pa"] - 1.0
-    m["P1_P4_min_Pa"] = float(min(sim[f"P{j}"].min() for j in range(1, 5)))
-    return m
+    return spheric_metrics(sim, ref)
 
 
 def run(dx: float, out: str, overrides=(), end: float = 2.0) -> dict:

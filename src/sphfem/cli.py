@@ -1,8 +1,10 @@
-"""Command line: ``sphfem run | resume | check | bench``. Parsing and printing only; the physics lives elsewhere.
+"""Command line: ``sphfem run | resume | check | report | sweep | validate | bench``. Parsing and printing only;
+the physics lives elsewhere.
 
-Exit status: 0 done, 2 bad input (one line on stderr), 3 the run went unstable, 4 the output could not be written
-(unwritable folder, full disk, a folder holding other results), 70 an internal error (a bug: please report it;
-``SPHFEM_TRACEBACK=1`` shows the traceback), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+Exit status: 0 done (validate: every target met; 1: some not met), 2 bad input (one line on stderr), 3 the run
+went unstable, 4 the output could not be written (unwritable folder, full disk, a folder holding other results),
+70 an internal error (a bug: please report it; ``SPHFEM_TRACEBACK=1`` shows the traceback), 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -247,6 +249,17 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    from .results.validate import validate
+
+    level = "full" if args.full else "quick"
+    only = args.only.split(",") if args.only else None
+    ok, path = validate(level, Path(args.out) if args.out else None, only, Path(args.readme) if args.readme else None,
+                        echo=lambda s: print(f"sphfem: {s}", file=sys.stderr))
+    print(f"sphfem: validation report: {path} ({'every target met' if ok else 'targets not met'})", file=sys.stderr)
+    return 0 if ok else 1
+
+
 def cmd_bench(args) -> int:
     import numba
 
@@ -298,6 +311,14 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
     sw.add_argument("--workers", type=int, help="local cluster: one-thread workers (default: one per core)")
     sw.set_defaults(func=cmd_sweep)
+    v = sub.add_parser("validate", help="run the validation set and judge every target (exit 0 only if all are met)")
+    level = v.add_mutually_exclusive_group()
+    level.add_argument("--quick", action="store_true", help="at the tests' resolution, minutes (default)")
+    level.add_argument("--full", action="store_true", help="at the resolution of validation/, hours")
+    v.add_argument("--only", help="comma-separated benchmark names")
+    v.add_argument("--out", help="folder of the runs and the report (default runs/validate-LEVEL)")
+    v.add_argument("--readme", help="rewrite the validation table of this README (between its markers)")
+    v.set_defaults(func=cmd_validate)
     b = sub.add_parser("bench", help="time the SPHERIC Test 2 case; prints one JSON line")
     b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
     b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")

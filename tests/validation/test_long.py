@@ -115,3 +115,18 @@ def test_paper_3d_cases():
     assert m["water"]["first_contact_s"] == pytest.approx(0.34, abs=0.08)
     assert m["viscous"]["first_contact_s"] == pytest.approx(0.43, abs=0.08)
     assert m["viscous"]["first_contact_s"] > m["water"]["first_contact_s"]
+
+
+def test_validate_quick(tmp_path):
+    """`sphfem validate --quick` runs every benchmark of its set and writes the report; its exit status says
+    whether every target is met (today it is 1: the impact-load targets of issue 9 are not met)."""
+    from sphfem.results.validate import BENCHMARKS, ELSEWHERE
+
+    res = subprocess.run([sys.executable, "-m", "sphfem.cli", "validate", "--quick", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=3600)
+    results = json.loads((tmp_path / "validation.json").read_text())
+    assert [r["name"] for r in results] == [b.name for b in BENCHMARKS]
+    report = (tmp_path / "validation.md").read_text()
+    assert all(b.title in report for b in BENCHMARKS) and all(name in report for name in ELSEWHERE)
+    assert res.returncode == (0 if all(r["met"] for r in results) else 1), res.stderr
+    assert all((tmp_path / f"{b.name}.png").exists() for b in BENCHMARKS if b.plot is not None)

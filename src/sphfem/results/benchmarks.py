@@ -1,0 +1,137 @@
+"""The metrics of the experimental benchmarks, from a run's probe traces and the reference data
+(``sphfem/reference/``, with their sources): used by ``sphfem validate`` and the scripts of ``validation/``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..paths import REFERENCE
+
+# -- 2-D dam break: Martin & Moyce (1952), Koshizuka & Oka (1996) -----------------------------------------------
+DAM_BREAK_A = 0.05715  # m, a = 2.25 in
+G = 9.81
+
+
+def dam_break_references() -> tuple[np.ndarray, np.ndarray]:
+    mm = np.loadtxt(REFERENCE / "martin_moyce_1952_n2_a2.25in.csv", delimiter=",", skiprows=1)
+    ko = np.loadtxt(REFERENCE / "koshizuka_oka_1996.csv", delimiter=",", skiprows=1)
+    return mm, ko
+
+
+def rms_rel(t_star, z, ref, t_max) -> float:
+    """RMS relative error of Z(T) at the data's times in (0, t_max]."""
+    sel = (ref[:, 0] > 0) & (ref[:, 0] <= min(t_max, t_star[-1]))
+    zi = np.interp(ref[sel, 0], t_star, z)
+    return float(np.sqrt(np.mean(((zi - ref[sel, 1]) / ref[sel, 1]) ** 2)))
+
+
+def dam_break_metrics(t_star, z) -> dict:
+    """Front Z = x/a against T = t sqrt(2g/a): RMS for T <= 3 against both data sets, late speed (T >= 4) against
+    Martin & Moyce's over the same T (NaN when the run ends before T = 4)."""
+    mm, ko = dam_break_references()
+    late = t_star >= 4.0
+    speed = float(np.polyfit(t_star[late], z[late], 1)[0]) if late.sum() > 2 else float("nan")
+    sel = (mm[:, 0] >= 4.0) & (mm[:, 0] <= t_star[-1] + 0.5)
+    data_speed = float(np.polyfit(mm[sel, 0], mm[sel, 1], 1)[0]) if sel.sum() > 1 else float("nan")
+    return {
+        "rms_rel_martin_moyce_T_le_3": rms_rel(t_star, z, mm, 3.0),
+        "rms_rel_martin_moyce_all": rms_rel(t_star, z, mm, 99.0),
+        "rms_rel_koshizuka_oka_T_le_3": rms_rel(t_star, z, ko, 3.0),
+        "front_speed_T_ge_4_dZ_dT": speed,
+        "front_speed_martin_moyce_dZ_dT": data_speed,
+        "front_speed_rel_err": speed / data_speed - 1.0,
+        "ritter_speed_dZ_dT": 2.0,
+    }
+
+
+# -- Buchner (2002) 2-D dam break, far-wall pressure P1 ----------------------------------------------------------
+BUCHNER_H = 0.6
+BUCHNER_PEAK_WINDOW = (2.3, 3.6)  # t sqrt(g/H)
+BUCHNER_QUASI_STATIC = (3.3, 5.0)
+BUCHNER_ARRIVAL_LEVEL = 0.1  # p / (rho g H)
+
+
+def buchner_reference() -> tuple[np.ndarray, np.ndarray]:
+    ref = np.loadtxt(REFERENCE / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
+    return ref[:, 0], ref[:, 1]
+
+
+def arrival(t, p, level: float = BUCHNER_ARRIVAL_LEVEL) -> float:
+    """First time p crosses ``level`` (linear between samples); NaN if never."""
+    k = int(np.argmax(p > level))
+    if p[k] <= level:
+        return float("nan")
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (level - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1]))
+
+
+def window_mean(t, p, lo, hi) -> float:
+    """Time average over [lo, hi] of a signal sampled at the times t (on the interpolated signal)."""
+    tt = np.linspace(lo, hi, 2001)
+    return float(np.mean(np.interp(tt, t, p)))
+
+
+def buchner_metrics(t_star, p1, point) -> dict:
+    """P1 (its sensor face) and P1_point, both / (rho g H), against t sqrt(g/H): first peak in the peak window,
+    arrival (first > 0.1 rho g H), quasi-static mean; relative errors against the record."""
+    tr, pr = buchner_reference()
+    out = {}
+    for name, (t, p) in {"sim": (t_star, p1), "exp": (tr, pr)}.items():
+        sel = (t >= BUCHNER_PEAK_WINDOW[0]) & (t <= BUCHNER_PEAK_WINDOW[1])
+        k = int(np.argmax(np.where(sel, p, -np.inf)))
+        out[f"P1_peak_{name}"] = float(p[k])
+        out[f"P1_peak_t_{name}"] = float(t[k])
+        out[f"P1_arrival_{name}"] = arrival(t, p)
+        out[f"P1_quasi_static_{name}"] = window_mean(t, p, *BUCHNER_QUASI_STATIC)
+    sel = (t_star >= BUCHNER_PEAK_WINDOW[0]) & (t_star <= BUCHNER_PEAK_WINDOW[1])
+    out["P1_point_peak_sim"] = float(np.max(point[sel]))
+    out["P1_peak_rel_err"] = out["P1_peak_sim"] / out["P1_peak_exp"] - 1.0
+    out["P1_arrival_rel_err"] = out["P1_arrival_sim"] / out["P1_arrival_exp"] - 1.0
+    out["P1_quasi_static_rel_err"] = out["P1_quasi_static_sim"] / out["P1_quasi_static_exp"] - 1.0
+    return out
+
+
+# -- SPHERIC Test 2 (Kleefsman et al. 2005) ------------------------------------------------------------------------
+SPHERIC_MEAN_WINDOW = (0.5, 1.5)
+
+
+def spheric_reference() -> np.ndarray:
+    return np.genfromtxt(REFERENCE / "spheric_test2_kleefsman_2005.csv", delimiter=",", names=True)
+
+
+def nmae(t, sim, t_ref, ref) -> float:
+    """Mean absolute error over the record's times within the run, / the record's largest |value|."""
+    sel = t_ref <= t[-1]
+    s = np.interp(t_ref[sel], t, sim)
+    return float(np.mean(np.abs(s - ref[sel])) / np.max(np.abs(ref[sel])))
+
+
+def spheric_metrics(sim, ref=None) -> dict:
+    """``sim``: probes (t, P1, P1_point, P1..P4, H1..H4) by name. P1 peak and arrival (> 1 kPa), mean over
+    0.5-1.5 s (when the run gets there), NMAE of H1-H4, the lowest of P1-P4."""
+    ref = spheric_reference() if ref is None else ref
+    t, tr = sim["t"], ref["t_s"]
+    p1 = sim["P1"]
+    k = int(np.argmax(p1))
+    m = {f"nmae_{name}": nmae(t, sim[name], tr, ref[f"{name}_m"]) for name in ("H1", "H2", "H3", "H4")}
+    m.update({
+        "P1_peak_Pa": float(p1[k]),
+        "P1_peak_t_s": float(t[k]),
+        "P1_arrival_t_s": float(t[np.argmax(p1 > 1000.0)]) if np.any(p1 > 1000.0) else float("nan"),
+        "P1_point_peak_Pa": float(np.max(sim["P1_point"])),
+        "P1_peak_exp_Pa": float(np.max(ref["P1_Pa"])),
+        "P1_peak_exp_t_s": float(tr[np.argmax(ref["P1_Pa"])]),
+        "P1_arrival_exp_t_s": float(tr[np.argmax(ref["P1_Pa"] > 1000.0)]),
+    })
+    m["P1_peak_rel_err"] = m["P1_peak_Pa"] / m["P1_peak_exp_Pa"] - 1.0
+    m["P1_arrival_err_s"] = m["P1_arrival_t_s"] - m["P1_arrival_exp_t_s"]
+    lo, hi = SPHERIC_MEAN_WINDOW
+    if t[-1] >= hi:
+        sel, selr = (t >= lo) & (t <= hi), (tr >= lo) & (tr <= hi)
+        m["P1_mean_0.5_1.5_Pa"] = float(p1[sel].mean())
+        m["P1_mean_0.5_1.5_exp_Pa"] = float(ref["P1_Pa"][selr].mean())
+        m["P1_mean_rel_err"] = m["P1_mean_0.5_1.5_Pa"] / m["P1_mean_0.5_1.5_exp_Pa"] - 1.0
+    m["P1_P4_min_Pa"] = float(min(sim[f"P{j}"].min() for j in range(1, 5)))
+    return m
