@@ -129,4 +129,4 @@ def test_validate_quick(tmp_path):
     report = (tmp_path / "validation.md").read_text()
     assert all(b.title in report for b in BENCHMARKS) and all(name in report for name in ELSEWHERE)
     assert res.returncode == (0 if all(r["met"] for r in results) else 1), res.stderr
-    assert all((tmp_path / f"{b.name}.png").exists() for b in BENCHMARKS if b.plot is not None)
+    assert all((tmp_path / f"{b.name}.png").exists() for b in BENCHMARKS)  # a plot for each

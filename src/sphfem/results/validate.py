@@ -21,7 +21,7 @@ import numpy as np
 from ..case.load import load_case
 from ..paths import CASES
 from . import benchmarks as bm
-from .run import Run, read_run
+from .run import Run, read_probes, read_run
 
 RHO, G = 1000.0, 9.81
 
@@ -122,6 +122,37 @@ def plot_spheric(run: Run, ax) -> None:
     ax.set(xlabel="t (s)", ylabel="P1 (kPa)")
 
 
+def plot_hydrostatic(run: Run, ax) -> None:
+    H = _depth(run)
+    for pr in run.case.probe:
+        if pr.kind == "pressure":
+            line = ax.plot(run.probes["t"], run.probes[pr.name], label=f"sphfem, {pr.name}")[0]
+            ax.axhline(RHO * G * (H - pr.position[-1]), color=line.get_color(), ls="--", lw=0.8, label="rho g (H - z)")
+    ax.set(xlabel="t (s)", ylabel="p (Pa)")
+
+
+def _design_plot(target: str, column: str, exact: float, label: str, ylabel: str):
+    def plot(run: Run, ax) -> None:
+        d = read_probes(run.path / "design.csv")
+        ax.plot(d["t"], d[f"{target}_{column}"], label=f"sphfem, {target}")
+        ax.axhline(exact, color="k", ls="--", lw=0.8, label=label)
+        ax.set(xlabel="t (s)", ylabel=ylabel)
+    return plot
+
+
+def plot_plate(run: Run, ax) -> None:
+    ax.plot(run.probes["t"], run.probes["w_mid_y"], label="sphfem, mid-span")
+    ax.axhline(-7.06e-5, color="k", ls="--", lw=0.8, label="thin-plate theory")
+    ax.set(xlabel="t (s)", ylabel="deflection (m)")
+
+
+def plot_cantilever(run: Run, ax) -> None:
+    w = float(run.probes["tip_y"][-1])
+    exact = w / (1.0 + cantilever(run)["tip_rel_err"])
+    ax.bar(["sphfem", "Euler-Bernoulli"], [w, exact], color=["tab:blue", "0.5"], label="tip deflection (m)")
+    ax.set(ylabel="tip deflection (m)")
+
+
 def design(name: str, fn: Callable[[dict], dict]) -> Callable[[Run], dict]:
     return lambda run: fn(run.summary["design"][name])
 
@@ -155,9 +186,9 @@ BENCHMARKS = [
     Benchmark("hydrostatic_2d", "hydrostatic tank 2-D", "p = rho g (H - z)", "hydrostatic_2d.toml",
               [], ["particles.dx=0.01"], hydrostatic,
               [Target("p_bottom_rel_err", "within 3 %", within(0.03)), Target("p_mid_rel_err", "within 3 %", within(0.03)),
-               Target("mass_drift", "below 1e-12", at_most(1e-12))]),
+               Target("mass_drift", "below 1e-12", at_most(1e-12))], plot_hydrostatic),
     Benchmark("hydrostatic_3d", "hydrostatic tank 3-D", "p = rho g (H - z)", "hydrostatic_3d.toml",
-              [], [], hydrostatic, [Target("p_bottom_rel_err", "within 5 %", within(0.05))]),
+              [], [], hydrostatic, [Target("p_bottom_rel_err", "within 5 %", within(0.05))], plot_hydrostatic),
     Benchmark("dam_break_2d", "dam break 2-D, front", "Martin & Moyce 1952; Koshizuka & Oka 1996", "dam_break_2d.toml",
               ["time.end=0.17"], [f"particles.dx={bm.DAM_BREAK_A / 40}", "time.end=0.324"], dam_break,
               [Target("rms_rel_martin_moyce_T_le_3", "RMS <= 13 % (T <= 3)", at_most(0.13)),
@@ -180,15 +211,17 @@ BENCHMARKS = [
     Benchmark("still_water_wall_2d", "still water against a wall: design force and run-up",
               "rho g H^2 / 2, run-up H", "still_water_wall_2d.toml", [], ["particles.dx=0.004"],
               design("wall", still_wall),
-              [Target("force_rel_err", "within 2 %", within(0.02)), Target("runup_rel_err", "within 2 %", within(0.02))]),
+              [Target("force_rel_err", "within 2 %", within(0.02)), Target("runup_rel_err", "within 2 %", within(0.02))],
+              _design_plot("wall", "Fx", RHO * G * 0.4**2 / 2, "rho g H^2 / 2", "force (N/m)")),
     Benchmark("jet_on_plate_2d", "steady jet on a plate: impact coefficient", "momentum balance, alpha = 1",
               "jet_on_plate_2d.toml", [], ["particles.dx=0.0025"], design("plate", jet),
-              [Target("alpha_rel_err", "within 5 %", within(0.05))]),
+              [Target("alpha_rel_err", "within 5 %", within(0.05))],
+              _design_plot("plate", "Fx", RHO * 1.0**2 * 0.03, "rho v^2 b", "force (N/m)")),
     Benchmark("cantilever_2d", "cantilever, end load, static (FEM)", "Euler-Bernoulli", "cantilever_2d.toml",
-              [], [], cantilever, [Target("tip_rel_err", "within 1 %", within(0.01))]),
+              [], [], cantilever, [Target("tip_rel_err", "within 1 %", within(0.01))], plot_cantilever),
     Benchmark("hydrostatic_plate_2d", "water column on an elastic plate (SPH-FEM)", "thin-plate theory",
               "hydrostatic_plate_2d.toml", [], ["particles.dx=0.0125"], plate,
-              [Target("deflection_rel_err", "within 3 %", within(0.03))]),
+              [Target("deflection_rel_err", "within 3 %", within(0.03))], plot_plate),
 ]
 
 # the benchmarks of docs/validation.md that `sphfem validate` does not run yet, and what checks them today
@@ -239,7 +272,7 @@ def _plot(b: Benchmark, run: Run, path: Path) -> None:
 
     fig, ax = plt.subplots(figsize=(7, 4), dpi=100)
     b.plot(run, ax)
-    ax.set_title(f"{b.title} ({run.case.particles.dx:g} m)")
+    ax.set_title(b.title + (f" (dx = {run.case.particles.dx:g} m)" if run.case.particles is not None else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
