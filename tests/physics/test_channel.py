@@ -8,26 +8,12 @@ import numpy as np
 import pytest
 
 from sphfem.case import load_case
+from sphfem.results.benchmarks import couette, poiseuille
 from sphfem.simulation import Simulation
 from tests.conftest import CASES
 
 D, NU = 1e-3, 1e-6
 TIMES = [0.0225, 0.045, 0.1125, 0.225, 1.0]  # 1 s is steady: the slowest mode has decayed by exp(-pi^2)
-
-
-def poiseuille(y, t, F=1e-4, n=200):
-    u = F / (2 * NU) * y * (D - y)
-    for k in range(n):
-        m = 2 * k + 1
-        u -= 4 * F * D**2 / (NU * np.pi**3 * m**3) * np.sin(m * np.pi * y / D) * np.exp(-(m**2) * np.pi**2 * NU * t / D**2)
-    return u
-
-
-def couette(y, t, U=1.25e-5, n=400):
-    u = U * y / D
-    for k in range(1, n):
-        u += 2 * U * (-1) ** k / (k * np.pi) * np.sin(k * np.pi * y / D) * np.exp(-(k**2) * np.pi**2 * NU * t / D**2)
-    return u
 
 
 @pytest.mark.parametrize("case, exact, peak", [("poiseuille_2d.toml", poiseuille, 1e-4 * D**2 / (8 * NU)),

@@ -149,23 +149,12 @@ def test_element_time_step_is_stable_and_mass_is_exact(element):
 
 
 def test_turek_hron_csm3_coarse(run_case):
-    """T6 35 x 2, 2 s: the first two swings of point A against the FEATFLOW reference curve."""
-    from tests.conftest import REFERENCE
+    """T6 35 x 2, 2 s: the first two swings of point A against the FEATFLOW reference curve: the depth of both
+    troughs within 5 % (measured: 2-3 %), the period between them within 3 %."""
+    from sphfem.results.benchmarks import turek_hron_metrics
 
     summary, probes, _ = run_case("turek_hron_csm3.toml", "time.end=2.0", "output.vtk=false")
     assert summary["status"] == "completed"
-    ref = np.genfromtxt(REFERENCE / "turek_hron_csm3_point_A.csv", delimiter=",", names=True)
-
-    def troughs(t, y):
-        out = []
-        for lo, hi in ((0.0, 1.0), (1.0, 2.0)):
-            sel = (t >= lo) & (t < hi)
-            k = np.argmin(y[sel])
-            out.append((t[sel][k], y[sel][k]))
-        return np.array(out)
-
-    sim = troughs(probes["t"], probes["A_y"])
-    exp = troughs(ref["time"], ref["Uy"])
-    np.testing.assert_allclose(sim[:, 1], exp[:, 1], rtol=0.05)  # depth of both troughs (measured: 2-3 %)
-    period_sim, period_exp = np.diff(sim[:, 0])[0], np.diff(exp[:, 0])[0]
-    assert period_sim == pytest.approx(period_exp, rel=0.03)
+    m = turek_hron_metrics(probes["t"], probes["A_y"])
+    assert m["trough_depth_rel_err"] < 0.05
+    assert abs(m["period_rel_err"]) < 0.03

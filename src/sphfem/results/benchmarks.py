@@ -135,3 +135,49 @@ def spheric_metrics(sim, ref=None) -> dict:
         m["P1_mean_rel_err"] = m["P1_mean_0.5_1.5_Pa"] / m["P1_mean_0.5_1.5_exp_Pa"] - 1.0
     m["P1_P4_min_Pa"] = float(min(sim[f"P{j}"].min() for j in range(1, 5)))
     return m
+
+
+# -- periodic channels: transient Poiseuille (Morris, Fox & Zhu 1997) and Couette start-up ----------------------
+CHANNEL_D, CHANNEL_NU = 1e-3, 1e-6
+
+
+def poiseuille(y, t, F=1e-4, d=CHANNEL_D, nu=CHANNEL_NU, n=200):
+    """Start-up of the flow between plates at y = 0, d under a body force F (series of Morris et al. 1997)."""
+    u = F / (2 * nu) * y * (d - y)
+    for k in range(n):
+        m = 2 * k + 1
+        u -= 4 * F * d**2 / (nu * np.pi**3 * m**3) * np.sin(m * np.pi * y / d) * np.exp(-(m**2) * np.pi**2 * nu * t / d**2)
+    return u
+
+
+def couette(y, t, U=1.25e-5, d=CHANNEL_D, nu=CHANNEL_NU, n=400):
+    """Start-up of the flow between a plate at rest (y = 0) and one moving at U (y = d)."""
+    u = U * y / d
+    for k in range(1, n):
+        u += 2 * U * (-1) ** k / (k * np.pi) * np.sin(k * np.pi * y / d) * np.exp(-(k**2) * np.pi**2 * nu * t / d**2)
+    return u
+
+
+# -- Turek & Hron (2006) CSM3: the free end of an elastic flag under gravity -------------------------------------
+def turek_hron_reference() -> np.ndarray:
+    return np.genfromtxt(REFERENCE / "turek_hron_csm3_point_A.csv", delimiter=",", names=True)
+
+
+def troughs(t, y, t_end: float) -> np.ndarray:
+    """(time, value) of the lowest point in each second [k, k+1) up to t_end."""
+    out = []
+    for lo in np.arange(0.0, t_end - 1e-9, 1.0):
+        sel = (t >= lo) & (t < lo + 1.0)
+        if sel.any():
+            k = int(np.argmin(y[sel]))
+            out.append((t[sel][k], y[sel][k]))
+    return np.array(out)
+
+
+def turek_hron_metrics(t, uy) -> dict:
+    """Depth of the troughs of u_y(A) and the period between them, against the FEATFLOW curve over the run."""
+    ref = turek_hron_reference()
+    end = float(t[-1])
+    sim, exp = troughs(t, uy, end), troughs(ref["time"], ref["Uy"], end)
+    return {"trough_depth_rel_err": float(np.max(np.abs(sim[:, 1] / exp[:, 1] - 1.0))),
+            "period_rel_err": float(np.mean(np.diff(sim[:, 0])) / np.mean(np.diff(exp[:, 0])) - 1.0)}

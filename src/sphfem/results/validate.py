@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import meshio
 import numpy as np
 
 from ..case.load import load_case
@@ -153,6 +154,55 @@ def plot_cantilever(run: Run, ax) -> None:
     ax.set(ylabel="tip deflection (m)")
 
 
+def source_mass(run: Run) -> dict:
+    """Fluid created by the case's one source against rho q A t (rain) or rho |u| A t (inlet), over time."""
+    src = run.case.source[0]
+    dim, dx, rho = run.case.dim, run.case.particles.dx, run.case.physics.rho0
+    t = run.probes["t"]
+    on = np.clip(np.minimum(t, src.end if src.end is not None else np.inf) - src.start, 0.0, None)
+    if src.kind == "rain":
+        area = float(np.prod(np.subtract(src.max, src.min)))
+        rate, unit = rho * src.intensity / 3.6e6 * area, rho * dx**dim  # one drop
+    else:
+        axis = next(a for a in range(dim) if src.min[a] == src.max[a])
+        face = float(np.prod([src.max[b] - src.min[b] for b in range(dim) if b != axis]))
+        rate, unit = rho * abs(src.velocity[axis]) * face, rho * face * dx  # one layer
+    added = run.probes["mass"] - run.probes["mass"][0]
+    return {"created_mass_rel_err": run.summary["created_mass"] / (rate * on[-1]) - 1.0,
+            "largest_gap_in_units": float(np.max(np.abs(added - rate * on)) / unit)}
+
+
+def channel(exact: Callable, peak: float) -> Callable[[Run], dict]:
+    """The largest speed error at every snapshot after the start, in % of the steady peak."""
+    def measure(run: Run) -> dict:
+        worst = 0.0
+        for t, files in run.snapshots:
+            if t <= 0:
+                continue
+            m = meshio.read(files["fluid"])
+            worst = max(worst, float(np.abs(m.point_data["velocity"][:, 0] - exact(m.points[:, 1], t)).max()))
+        return {"speed_error_of_peak": worst / peak}
+    return measure
+
+
+def turek_hron(run: Run) -> dict:
+    return bm.turek_hron_metrics(run.probes["t"], run.probes["A_y"])
+
+
+def plot_turek_hron(run: Run, ax) -> None:
+    ref = bm.turek_hron_reference()
+    t_end = run.probes["t"][-1]
+    sel = ref["time"] <= t_end
+    ax.plot(run.probes["t"], run.probes["A_y"] * 1e3, label="sphfem, u_y(A)")
+    ax.plot(ref["time"][sel], ref["Uy"][sel] * 1e3, "k", lw=0.8, label="FEATFLOW")
+    ax.set(xlabel="t (s)", ylabel="u_y (mm)")
+
+
+def plot_source(run: Run, ax) -> None:
+    ax.plot(run.probes["t"], run.probes["mass"] - run.probes["mass"][0], label="sphfem, fluid added")
+    ax.set(xlabel="t (s)", ylabel="mass (kg/m)")
+
+
 def design(name: str, fn: Callable[[dict], dict]) -> Callable[[Run], dict]:
     return lambda run: fn(run.summary["design"][name])
 
@@ -217,6 +267,23 @@ BENCHMARKS = [
               "jet_on_plate_2d.toml", [], ["particles.dx=0.0025"], design("plate", jet),
               [Target("alpha_rel_err", "within 5 %", within(0.05))],
               _design_plot("plate", "Fx", RHO * 1.0**2 * 0.03, "rho v^2 b", "force (N/m)")),
+    Benchmark("poiseuille_2d", "transient Poiseuille flow", "Morris, Fox & Zhu 1997 (series)", "poiseuille_2d.toml",
+              [], [], channel(bm.poiseuille, 1e-4 * bm.CHANNEL_D**2 / (8 * bm.CHANNEL_NU)),
+              [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))]),
+    Benchmark("couette_2d", "Couette start-up", "series solution", "couette_2d.toml", [], [],
+              channel(bm.couette, 1.25e-5), [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))]),
+    Benchmark("rain_pool_2d", "rain into a pool: mass created", "rho I A t", "rain_pool_2d.toml", [], [],
+              source_mass, [Target("created_mass_rel_err", "within 1 %", within(0.01)),
+                            Target("largest_gap_in_units", "within 1.5 drops at every row", at_most(1.5))],
+              plot_source),
+    Benchmark("inlet_channel_2d", "inlet: mass delivered", "rho u h t", "inlet_channel_2d.toml", [], [],
+              source_mass, [Target("created_mass_rel_err", "within 0.1 %", within(0.001)),
+                            Target("largest_gap_in_units", "within one layer at every row", at_most(1.0 + 1e-9))],
+              plot_source),
+    Benchmark("turek_hron_csm3", "Turek-Hron CSM3 flag under gravity (FEM)", "FEATFLOW (Turek & Hron 2006)",
+              "turek_hron_csm3.toml", ["time.end=2.0"], ["solid.0.mesh.divisions=[70, 4]"], turek_hron,
+              [Target("trough_depth_rel_err", "troughs within 5 %", at_most(0.05)),
+               Target("period_rel_err", "period within 3 %", within(0.03))], plot_turek_hron),
     Benchmark("cantilever_2d", "cantilever, end load, static (FEM)", "Euler-Bernoulli", "cantilever_2d.toml",
               [], [], cantilever, [Target("tip_rel_err", "within 1 %", within(0.01))], plot_cantilever),
     Benchmark("hydrostatic_plate_2d", "water column on an elastic plate (SPH-FEM)", "thin-plate theory",
@@ -227,14 +294,12 @@ BENCHMARKS = [
 # the benchmarks of docs/validation.md that `sphfem validate` does not run yet, and what checks them today
 ELSEWHERE = {
     "neighbour search against cKDTree": "tests/unit/test_neighbours.py",
-    "transient Poiseuille and Couette start-up": "tests/physics/test_channel.py",
     "Bingham channel": "tests/physics/test_channel.py",
     "viscous gravity current (Huppert 1982)": "validation/viscous_2d.py huppert; tests/physics/test_viscous_flows.py",
     "Bingham slump": "validation/viscous_2d.py slump",
-    "two still layers, rain, inlet": "tests/physics/test_multiphase.py",
+    "two still layers (debris under water)": "tests/physics/test_multiphase.py",
     "the paper's 3-D cases (water, viscous, debris)": "validation/paper_3d.py",
     "cantilever free vibration, rigid rotation": "tests/physics/test_fem.py",
-    "Turek-Hron CSM3": "validation/turek_hron_csm3.py; tests/physics/test_fem.py",
     "SPH-FEM force transfer": "tests/physics/test_coupling.py",
     "dam break against an elastic plate, elastic gate": "validation/coupled_2d.py",
     "the paper's elastic obstacle (3-D)": "validation/paper_elastic_3d.py",
@@ -284,9 +349,9 @@ def _fmt(v, metric: str = "") -> str:
     """A result in the units a reader expects: relative errors and NMAE in %, times in ms, pressures in kPa."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "—"
-    if metric.endswith("rel_err") or metric.startswith(("nmae", "rms")) or metric.endswith("drift"):
+    if metric.endswith(("rel_err", "drift", "of_peak")) or metric.startswith(("nmae", "rms")):
         signed = metric.endswith("rel_err") and not metric.startswith("rms")
-        return f"{100 * v:+.2f} %" if signed else f"{100 * v:.3g} %"
+        return f"{100 * v:+.3g} %" if signed else f"{100 * v:.3g} %"
     if metric.endswith("_err_s"):
         return f"{1e3 * v:+.0f} ms"
     if metric.endswith("_Pa"):
