@@ -131,7 +131,7 @@ def snapshot_figure(run: Run, t: float, files: dict[str, Path], color: str, limi
                              gridspec_kw={"width_ratios": [w for w, _ in spans]})
     field, unit = COLORS[color]
     dot = (0.9 * case.particles.dx * panel * 72.0) ** 2  # points^2
-    sc = None
+    sc = solid = None
     for ax, (i, j, label) in zip(axes[0], views):
         if "boundary" in files:
             pts, bdata = _points(files["boundary"])
@@ -146,7 +146,7 @@ def snapshot_figure(run: Run, t: float, files: dict[str, Path], color: str, limi
                             vmin=limits[0], vmax=limits[1], lw=0, rasterized=True)
         for name, f in files.items():
             if name.startswith("solid_"):
-                _draw_solid(ax, f, i, j, dim)
+                solid = _draw_solid(ax, f, i, j, dim) or solid
         ax.set_xlim(-0.05 * size[i], 1.05 * size[i])
         ax.set_ylim(-0.05 * size[j], 1.05 * size[j] if j != dim - 1 else 1.25 * size[j])
         ax.set_aspect("equal")
@@ -156,13 +156,17 @@ def snapshot_figure(run: Run, t: float, files: dict[str, Path], color: str, limi
             ax.set_title(label, fontsize=9)
     if sc is not None:
         fig.colorbar(sc, ax=axes[0].tolist(), label=f"{field} ({unit})" if unit else field, shrink=0.9, pad=0.02)
+    if solid is not None:
+        fig.colorbar(solid, ax=axes[0].tolist(), label="solid: von Mises (Pa)", shrink=0.5, location="bottom",
+                     pad=0.2 if dim == 2 else 0.25)
     fig.suptitle(f"{run.title}: t = {t:.4g} s")
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
-def _draw_solid(ax, path: Path, i: int, j: int, dim: int) -> None:
+def _draw_solid(ax, path: Path, i: int, j: int, dim: int):
+    """Draw a solid's mesh coloured by von Mises stress; returns the mappable (None without stresses)."""
     mesh = meshio.read(path)
     vm = mesh.cell_data.get("von_mises")
     cells = mesh.cells[0].data
@@ -171,9 +175,13 @@ def _draw_solid(ax, path: Path, i: int, j: int, dim: int) -> None:
         polys = mesh.points[corners][:, :, [i, j]]
         pc = PolyCollection(polys, array=np.asarray(vm[0]), cmap="magma", edgecolors="none")
         ax.add_collection(pc)
-        ax.figure.colorbar(pc, ax=ax, label="solid: von Mises (Pa)", shrink=0.6, location="bottom", pad=0.18)
-    else:
-        ax.scatter(mesh.points[:, i], mesh.points[:, j], s=2, c="tab:red", lw=0)
+        return pc
+    if vm is not None:  # 3-D: the elements' centres, coloured by their stress, the nearest drawn last
+        centres = mesh.points[cells].mean(axis=1)
+        order = np.argsort(centres[:, 3 - i - j])
+        return ax.scatter(centres[order, i], centres[order, j], s=4, c=np.asarray(vm[0])[order], cmap="magma", lw=0)
+    ax.scatter(mesh.points[:, i], mesh.points[:, j], s=2, c="tab:red", lw=0)
+    return None
 
 
 def _limits(run: Run, snaps, color: str) -> tuple[float, float]:
