@@ -29,7 +29,6 @@ from .errors import OutputError, Unstable
 RESULTS = ("case.resolved.toml", "summary.json", "probes.csv", "design.csv", "checkpoint.h5", "vtk", "report")
 
 
-
 def _err(msg: str) -> int:
     print(f"sphfem: error: {msg}", file=sys.stderr)
     return 2
