@@ -185,6 +185,27 @@ def channel(exact: Callable, peak: float) -> Callable[[Run], dict]:
     return measure
 
 
+def plot_channel(exact: Callable):
+    def plot(run: Run, ax) -> None:
+        for t, files in run.snapshots[1:]:
+            m = meshio.read(files["fluid"])
+            y = m.points[:, 1]
+            order = np.argsort(y)
+            line = ax.plot(m.point_data["velocity"][order, 0], y[order], ".", ms=2, label=f"sphfem, t = {t:.3g} s")[0]
+            yy = np.linspace(y.min(), y.max(), 200)
+            ax.plot(exact(yy, t), yy, "-", color=line.get_color(), lw=0.8)
+        ax.set(xlabel="u (m/s)", ylabel="y (m)")
+    return plot
+
+
+def plot_two_layers(run: Run, ax) -> None:
+    for name in ("p_water", "p_debris"):
+        ax.plot(run.probes["t"], run.probes[name], label=f"sphfem, {name}")
+    ax.axhline(1000.0 * G * 0.1, color="k", ls="--", lw=0.8, label="layered hydrostatics")
+    ax.axhline(1000.0 * G * 0.2 + 2000.0 * G * 0.1, color="k", ls="--", lw=0.8)
+    ax.set(xlabel="t (s)", ylabel="p (Pa)")
+
+
 def turek_hron(run: Run) -> dict:
     return bm.turek_hron_metrics(run.probes["t"], run.probes["A_y"])
 
@@ -201,6 +222,36 @@ def plot_turek_hron(run: Run, ax) -> None:
 def plot_source(run: Run, ax) -> None:
     ax.plot(run.probes["t"], run.probes["mass"] - run.probes["mass"][0], label="sphfem, fluid added")
     ax.set(xlabel="t (s)", ylabel="mass (kg/m)")
+
+
+def huppert(run: Run) -> dict:
+    """Front of a viscous gravity current after its inertial phase (t >= 1.5 s) against Huppert (1982),
+    x_N = 1.411 (g A^3 t / (3 nu))^(1/5): the fitted exponent and prefactor."""
+    area = float(np.prod(np.subtract(run.case.fluid[0].max, run.case.fluid[0].min)))
+    nu = run.case.physics.nu
+    t, x = run.probes["t"], run.probes["front"]
+    sel = t >= 1.5
+    slope = float(np.polyfit(np.log(t[sel]), np.log(x[sel]), 1)[0])
+    scale = (G * area**3 / (3 * nu)) ** 0.2
+    prefactor = float(np.sum(x[sel] * t[sel] ** 0.2) / np.sum(t[sel] ** 0.4) / scale)
+    return {"exponent_err": slope - 0.2, "prefactor_rel_err": prefactor / 1.411 - 1.0}
+
+
+def plot_huppert(run: Run, ax) -> None:
+    area = float(np.prod(np.subtract(run.case.fluid[0].max, run.case.fluid[0].min)))
+    t = run.probes["t"]
+    ax.plot(t, run.probes["front"], label="sphfem, front")
+    tt = t[t > 0]
+    ax.plot(tt, 1.411 * (G * area**3 * tt / (3 * run.case.physics.nu)) ** 0.2, "k--", lw=0.8, label="Huppert 1982")
+    ax.set(xlabel="t (s)", ylabel="front (m)")
+
+
+def two_layers(run: Run) -> dict:
+    """Settled pressures in the water (y = 0.3 m) and the debris (y = 0.1 m) under it: rho_w g (H - y) and
+    rho_w g h_i + rho_d g (h_i - y), H = 0.4 m, interface h_i = 0.2 m (cases/two_layer_still_2d.toml)."""
+    H, h_i, rho_w, rho_d = 0.4, 0.2, 1000.0, 2000.0
+    return {"p_water_rel_err": _settled(run, "p_water") / (rho_w * G * (H - 0.3)) - 1.0,
+            "p_debris_rel_err": _settled(run, "p_debris") / (rho_w * G * h_i + rho_d * G * (h_i - 0.1)) - 1.0}
 
 
 def design(name: str, fn: Callable[[dict], dict]) -> Callable[[Run], dict]:
@@ -269,9 +320,18 @@ BENCHMARKS = [
               _design_plot("plate", "Fx", RHO * 1.0**2 * 0.03, "rho v^2 b", "force (N/m)")),
     Benchmark("poiseuille_2d", "transient Poiseuille flow", "Morris, Fox & Zhu 1997 (series)", "poiseuille_2d.toml",
               [], [], channel(bm.poiseuille, 1e-4 * bm.CHANNEL_D**2 / (8 * bm.CHANNEL_NU)),
-              [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))]),
+              [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))], plot_channel(bm.poiseuille)),
     Benchmark("couette_2d", "Couette start-up", "series solution", "couette_2d.toml", [], [],
-              channel(bm.couette, 1.25e-5), [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))]),
+              channel(bm.couette, 1.25e-5), [Target("speed_error_of_peak", "below 2 % of the peak", at_most(0.02))],
+              plot_channel(bm.couette)),
+    Benchmark("viscous_spreading_2d", "viscous gravity current", "Huppert 1982", "viscous_spreading_2d.toml",
+              ["particles.dx=0.005", "time.end=4.0"], [], huppert,
+              [Target("exponent_err", "exponent 0.20 +- 0.02", within(0.02)),
+               Target("prefactor_rel_err", "prefactor within 10 %", within(0.10))], plot_huppert),
+    Benchmark("two_layer_still_2d", "two still layers, debris under water", "layered hydrostatics",
+              "two_layer_still_2d.toml", [], ["particles.dx=0.005"], two_layers,
+              [Target("p_water_rel_err", "within 3 %", within(0.03)), Target("p_debris_rel_err", "within 3 %", within(0.03))],
+              plot_two_layers),
     Benchmark("rain_pool_2d", "rain into a pool: mass created", "rho I A t", "rain_pool_2d.toml", [], [],
               source_mass, [Target("created_mass_rel_err", "within 1 %", within(0.01)),
                             Target("largest_gap_in_units", "within 1.5 drops at every row", at_most(1.5))],
@@ -295,9 +355,7 @@ BENCHMARKS = [
 ELSEWHERE = {
     "neighbour search against cKDTree": "tests/unit/test_neighbours.py",
     "Bingham channel": "tests/physics/test_channel.py",
-    "viscous gravity current (Huppert 1982)": "validation/viscous_2d.py huppert; tests/physics/test_viscous_flows.py",
     "Bingham slump": "validation/viscous_2d.py slump",
-    "two still layers (debris under water)": "tests/physics/test_multiphase.py",
     "the paper's 3-D cases (water, viscous, debris)": "validation/paper_3d.py",
     "cantilever free vibration, rigid rotation": "tests/physics/test_fem.py",
     "SPH-FEM force transfer": "tests/physics/test_coupling.py",
