@@ -272,11 +272,9 @@ class FluidSystem:
         self._rated = True
         if self._surf.shape[0] != s.n:
             self._surf = np.zeros(s.n, np.uint8)
-        fluid_before = np.zeros(s.n + 1, dtype=np.int64)
-        np.cumsum(s.fluid == FLUID, out=fluid_before[1:])
         compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces, s.mu,
                       self.cells.offsets, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift, s.surf,
-                      self._surf, fluid_before)
+                      self._surf)
         s.surf, self._surf = self._surf, s.surf
         if self._rheology:
             self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)

@@ -98,36 +98,11 @@ class PairParams(NamedTuple):
     fs_div: float = 0.0  # div r below which a particle is at the free surface
     spray_div: float = 0.0  # div r below which it is spray
     riemann: bool = False  # the Riemann-solver scheme instead of delta-SPH and Monaghan's artificial viscosity
-    skip_dry: bool = True  # boundary particles with no fluid in their neighbour cells skip the pair walk
-
-@nb.njit(cache=True)
-def _fluid_near(cx, cy, cz, offsets, g, nxs, fluid_before) -> bool:
-    """Whether the cells around (cx, cy, cz) hold any fluid particle."""
-    for oz in range(-1, 2):
-        z, _, okz = axis_cell(cz + oz, 2, g)
-        if not okz:
-            continue
-        for oy in range(-1, 2):
-            y, _, oky = axis_cell(cy + oy, 1, g)
-            if not oky:
-                continue
-            row = g.dims[0] * (y + g.dims[1] * z)
-            for seg in range(nxs):
-                j0, j1, _ = x_segment(seg, cx, row, offsets, g)
-                if fluid_before[j1] > fluid_before[j0]:
-                    return True
-    return False
-
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
-                  shift, surf_last, surf, fluid_before):
+                  shift, surf_last, surf):
     """Fill ``acc`` (N, 3) m/s^2 and ``drho`` (N,) kg/m^3/s. Particles must be sorted by cell (``offsets``).
-
-    ``fluid_before`` (N + 1,): the number of fluid particles before each sorted position, so that a run of cells
-    holds fluid_before[j1] - fluid_before[j0] of them. A boundary particle interacts with fluid particles only:
-    with none in its neighbour cells (a dry wall, most of a tank's walls most of the time) its rates are zero, and
-    with ``prm.skip_dry`` it writes them without walking its neighbours' particles (the same numbers, bit for bit).
 
     ``face`` (N,) and ``faces`` (n_faces, 4): the tank face each wall particle stands behind, for the no-slip
     velocity extrapolation of the laminar viscous term (Morris et al. 1997). ``mu`` (N,) Pa s: each fluid
@@ -180,13 +155,6 @@ def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, o
         divr = 0.0
         near = False
         do_shift = prm.shifting and fi == 1
-        if fi == 0 and prm.skip_dry and not _fluid_near(cx, cy, cz, offsets, g, nxs, fluid_before):
-            drho[i] = 0.0
-            gdot[i] = 0.0
-            acc[i, 0] = 0.0
-            acc[i, 1] = 0.0
-            acc[i, 2] = 0.0
-            continue
         for oz in range(-1, 2):
             z, sz, okz = axis_cell(cz + oz, 2, g)
             if not okz:
