@@ -425,8 +425,8 @@ class Simulation:
         handlers = self._catch_signals()
         try:
             while self.t < t_end * (1 - 1e-12) and (case.time.max_steps == 0 or self.steps < case.time.max_steps):
-                if t_end - self.t > 0.01 * self.dt:
-                    self.dt = min(self.dt, t_end - self.t)
+                if t_end - self.t <= 1.01 * self.dt:  # land on time.end: the last step is stretched by at most
+                    self.dt = t_end - self.t  # 1 % or cut short, never a sliver and never past the end
                 t0 = time.perf_counter()
                 whole = False
                 self.step()
