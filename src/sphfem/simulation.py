@@ -40,8 +40,9 @@ from .fem.body import SolidBody
 from .io import checkpoint
 from .io.atomic import write_json, write_text
 from .io.design import DesignTracker, design_numbers
-from .io.probes import probe_columns, probes_csv, sample_probes
+from .io.probes import ProbeSet, probe_columns, probes_csv, sample_probes
 from .io.vtk import PvdSeries, write_vtu
+from .sph.kernels import KERNELS
 from .sph.system import FluidSystem, first_dt
 
 
@@ -93,6 +94,8 @@ class Simulation:
             raise Unstable(f"the fluid's first evaluation failed ({type(exc).__name__}: {exc}): its numbers leave "
                            "floating-point range; check the case's magnitudes (density, sound speed, gravity)") from None
         self.couplings = self.fluid.couplings if self.fluid is not None else []
+        # the probes belong to the loop: they read the fluid's cell-sorted state through its cells
+        self.probes = ProbeSet(case, self.fluid.derived.h, KERNELS[case.physics.kernel]) if self.fluid else None
         self.subcycle = case.coupling.subcycle
         self.case_dir = base
         self._setup_s = time.perf_counter() - t0
@@ -165,8 +168,8 @@ class Simulation:
         t3 = clock()
         if self.fluid is not None:
             self.fluid.step(dt, t_new)
-            if self.fluid.probes.logging:
-                self.fluid.probes.log(self.fluid.state, self.fluid.cells, t_new, dt)
+            if self.probes.logging:
+                self.probes.log(self.fluid.state, self.fluid.cells, t_new, dt)
         t4 = clock()
         self.timing["transfer"] += (t1 - t0) + (t3 - t2)
         self.timing["solids"] += t2 - t1
@@ -185,7 +188,8 @@ class Simulation:
             hook(self)
 
     def sample(self) -> list[float]:
-        return sample_probes(self.t, self.case, self.fluid, self.solids)
+        fluid_values = self.probes.sample(self.fluid.state, self.fluid.cells) if self.fluid is not None else []
+        return sample_probes(self.t, self.case, fluid_values, self.solids)
 
     def _sample_rows(self) -> None:
         """A row of probes.csv and of design.csv at the current time."""
@@ -232,6 +236,8 @@ class Simulation:
             tree["fluid"] = self.fluid.checkpoint()
         if self.design is not None:
             tree["design"] = self.design.checkpoint()
+        if self.probes is not None:
+            tree["probes"] = self.probes.checkpoint()
         return tree
 
     def _wall_now(self) -> float:
@@ -264,6 +270,8 @@ class Simulation:
             self.fluid.restore(tree["fluid"])
         if self.design is not None:
             self.design.restore(tree["design"])
+        if self.probes is not None:
+            self.probes.restore(tree["probes"])
         self.t, self.steps, self.dt, self.dt_first = loop["t"], loop["steps"], loop["dt"], loop["dt_first"]
         self.next_vtk, self.next_probe, self.n_vtk = loop["next_vtk"], loop["next_probe"], loop["n_vtk"]
         out = self.case.output

@@ -63,9 +63,10 @@ def probe_columns(case: Case) -> list[str]:
     return columns
 
 
-def sample_probes(t: float, case: Case, fluid, solids) -> list[float]:
-    """One row of probes.csv: t, then every probe's value(s) in case order."""
-    fluid_values = iter(fluid.sample() if fluid is not None else [])
+def sample_probes(t: float, case: Case, fluid_values: list, solids) -> list[float]:
+    """One row of probes.csv: t, then every probe's value(s) in case order (``fluid_values``: those of
+    :meth:`ProbeSet.sample`)."""
+    fluid_values = iter(fluid_values)
     by_name = {b.name: b for b in solids}
     row = [t]
     for pr in case.probe:

@@ -1,4 +1,4 @@
-"""The SPH fluid as one system of the simulation: particles, neighbour cells, probes, one leapfrog step.
+"""The SPH fluid as one system of the simulation: particles, neighbour cells, one leapfrog step.
 
 :class:`FluidSystem` owns the particle state and knows nothing of the time loop: ``step(dt)`` advances it and
 proposes the next time step (``dt_next``); :class:`sphfem.simulation.Simulation` picks the common step.
@@ -17,7 +17,6 @@ from ..coupling.stepping import Coupling
 from ..coupling.surface import seed
 from ..errors import Unstable
 from ..geometry.lattice import LID_FACE, box_shell, fluid_box, hydrostatic_pressure, remove_inside, tank_faces, tank_walls
-from ..io.probes import ProbeSet
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure
 from .eos import EOS, density_at_pressure, pressures
@@ -245,7 +244,6 @@ class FluidSystem:
         self.removed_mass = 0.0
         self.removed_density_range = [np.inf, -np.inf]  # rho / rho0 of the particles removed for their density
         self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
-        self.probes = ProbeSet(case, d.h, KERNELS[ph.kernel])
         self._sort()
         if self.couplings:  # onto the bodies' initial shape (a body may start deformed under its weight)
             for c in self.couplings:
@@ -388,7 +386,6 @@ class FluidSystem:
             "created_particles": np.array([self.created[k][0] for k in names], dtype=np.int64).reshape(-1),
             "created_mass": np.array([self.created[k][1] for k in names], dtype=np.float64).reshape(-1),
             "sources": {str(k): src.checkpoint() for k, src in enumerate(self.sources)},
-            "probes": self.probes.checkpoint(),
         }
 
     def restore(self, tree: dict) -> None:
@@ -407,7 +404,6 @@ class FluidSystem:
             self.created[name] = [int(tree["created_particles"][k]), float(tree["created_mass"][k])]
         for k, src in enumerate(self.sources):
             src.restore(tree["sources"][str(k)])
-        self.probes.restore(tree["probes"])
         self._row_of_pid = np.zeros(max(self._next_pid, self.state.n), dtype=np.int64)
         # the saved state is cell-sorted (a step ends with the sort): binning it again gives the cell offsets and
         # the identity order (the counting sort is stable)
@@ -420,9 +416,6 @@ class FluidSystem:
                 c.locate(self._row_of_pid)
 
     # -- output ------------------------------------------------------------------------------------
-    def sample(self) -> list:
-        return self.probes.sample(self.state, self.cells)
-
     def parts(self) -> list[tuple[str, np.ndarray, dict, dict]]:
         """(name, points, point_data, cell_data) for the VTK snapshot."""
         s = self.state
