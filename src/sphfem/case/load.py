@@ -194,8 +194,16 @@ def check_geometry(case: Case) -> None:
                 raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
     for k, b in enumerate(case.fluid):
         for m, o in enumerate(case.obstacle):
-            if _boxes_overlap(b.min, b.max, o.min, o.max, tol):
+            if o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps obstacle[{m}] ({o.name}); fluid may only touch it")
+    for m, o in enumerate(case.obstacle):
+        if o.shape == "cylinder":
+            if abs((o.max[0] - o.min[0]) - (o.max[1] - o.min[1])) > tol:
+                raise CaseError(f"obstacle[{m}] ({o.name}): a cylinder's box needs a square footprint (x and y "
+                                f"extents equal), got {o.max[0] - o.min[0]:g} x {o.max[1] - o.min[1]:g} m")
+            if case.physics.wall_pressure == "mdbc":
+                raise CaseError(f"obstacle[{m}].shape = 'cylinder': physics.wall_pressure = 'mdbc' supports box "
+                                "obstacles only; use 'dynamic' or 'mirror'")
     for k, b in enumerate(case.fluid):
         for m, sol in enumerate(case.solid):
             lo, hi = _solid_box(sol)

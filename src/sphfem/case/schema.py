@@ -115,7 +115,10 @@ APPROACH_HELP = ("name of a 'velocity' probe upstream: its velocity and flow dep
 class Obstacle(Section):
     name: str = _f(..., "name used by probes (kind = 'force')")
     type: Literal["rigid"] = _f("rigid", "'rigid': fixed boundary particles")
-    min: list[float] = _f(..., "lower corner of the box", "m")
+    shape: Literal["box", "cylinder"] = _f(
+        "box", "'box': the box [min, max]; 'cylinder': in 2-D the circle, in 3-D the vertical cylinder (a pier), "
+        "inscribed in it (its footprint a square); fluid blocks may surround a cylinder (the fluid inside is cut)")
+    min: list[float] = _f(..., "lower corner of the box (of the cylinder's bounding box)", "m")
     max: list[float] = _f(..., "upper corner of the box", "m")
     approach: str | None = _f(None, APPROACH_HELP)
 

@@ -30,6 +30,8 @@ def box_faces(case) -> list[tuple[int, float, float, np.ndarray, np.ndarray]]:
         if a < dim - 1 or case.tank.lid:
             faces.append((a, float(size[a]), -1.0, np.zeros(dim), size))
     for o in case.obstacle:
+        if o.shape != "box":
+            continue
         lo, hi = np.asarray(o.min, float), np.asarray(o.max, float)
         for a in range(dim):
             faces.append((a, float(lo[a]), -1.0, lo, hi))

@@ -16,7 +16,16 @@ from ..case.schema import Case
 from ..coupling.stepping import Coupling
 from ..coupling.surface import seed
 from ..errors import Unstable
-from ..geometry.lattice import LID_FACE, box_shell, fluid_box, hydrostatic_pressure, remove_inside, tank_faces, tank_walls
+from ..geometry.lattice import (
+    LID_FACE,
+    box_shell,
+    cylinder_shell,
+    fluid_box,
+    hydrostatic_pressure,
+    remove_inside,
+    tank_faces,
+    tank_walls,
+)
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure
 from .eos import EOS, density_at_pressure, pressures
@@ -80,6 +89,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     ph = case.physics
     size = case.tank.size
     obstacles = [(o.min, o.max) for o in case.obstacle]
+    boxes = [(o.min, o.max) for o in case.obstacle if o.shape == "box"]
+    cylinders = [(o.min, o.max) for o in case.obstacle if o.shape == "cylinder"]
     tol = 1e-9 * dx
 
     materials = resolve_materials(case)
@@ -89,7 +100,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
 
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
-        pts = remove_inside(fluid_box(b.min, b.max, dx), obstacles, tol)
+        pts = remove_inside(fluid_box(b.min, b.max, dx), boxes, tol, cylinders, 0.5 * dx)
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
@@ -103,7 +114,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     for k, (lo, hi) in enumerate(obstacles):
-        pts = box_shell(lo, hi, dx, layers)
+        shell = cylinder_shell if case.obstacle[k].shape == "cylinder" else box_shell
+        pts = shell(lo, hi, dx, layers)
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     for pts, body in extra:
