@@ -7,8 +7,11 @@ A simulation holds systems -- the SPH fluid (:class:`sphfem.sph.system.FluidSyst
 (:class:`sphfem.fem.body.SolidBody`) -- and advances them with one common time step, the smallest of their
 stable steps (the fluid's CFL step and each body's smallest-element step), as Ren & Shu (2020) do.
 
-``run`` writes the run folder: ``case.resolved.toml``, ``summary.json``, ``probes.csv``, ``vtk/`` and
-``checkpoint.h5`` (:mod:`sphfem.io.checkpoint`: every ``output.checkpoint_interval`` seconds of wall time, on
+The loop owns the probes (:mod:`sphfem.io.probes`) and the design numbers of the obstacles
+(:mod:`sphfem.io.design`), sampled together at every probe time.
+
+``run`` writes the run folder: ``case.resolved.toml``, ``summary.json``, ``probes.csv``, ``design.csv``, ``vtk/``
+and ``checkpoint.h5`` (:mod:`sphfem.io.checkpoint`: every ``output.checkpoint_interval`` seconds of wall time, on
 Ctrl-C / SIGTERM and at the end). ``Simulation.resume(run_dir)`` rebuilds a run from its checkpoint and continues
 it bit for bit. A run stops cleanly on Ctrl-C / SIGTERM (after the step under way), with a diagnosis when it goes
 unstable (NaN, particles leaving the domain, the time step collapsing), and with one line when its output cannot
