@@ -38,6 +38,8 @@ from . import __version__, rates
 from .budget import check_memory
 from .case.load import CaseError, load_case, resolved_toml
 from .case.schema import Case
+from .coupling.stepping import Coupling
+from .coupling.surface import seed
 from .errors import OutputError, Unstable
 from .fem.body import SolidBody
 from .io import checkpoint
@@ -91,12 +93,21 @@ class Simulation:
         fluid_dt = first_dt(case) if case.fluid else None
         self.solids = [SolidBody(case, k, base, fluid_dt) for k in range(len(case.solid))]
         # in a fluid case every solid is an elastic obstacle, coupled through its boundary particles
+        # the couplings join each FEM body to the fluid: boundary particles seeded on its surface ride on it
+        attachments = [seed(b.mesh, case.particles.dx, case.particles.boundary_layers, case.tank.size)
+                       for b in self.solids] if case.fluid else []
+        n_obst = len(case.obstacle)
+        boundaries = [(a.points, n_obst + k) for k, a in enumerate(attachments)]
+
+        def couple(pids):
+            return [Coupling(b, a, p) for b, a, p in zip(self.solids, attachments, pids)]
+
         try:
-            self.fluid = FluidSystem(case, self.solids) if case.fluid else None
+            self.fluid = FluidSystem(case, boundaries, couple) if case.fluid else None
         except ARITHMETIC as exc:
             raise Unstable(f"the fluid's first evaluation failed ({type(exc).__name__}: {exc}): its numbers leave "
                            "floating-point range; check the case's magnitudes (density, sound speed, gravity)") from None
-        self.couplings = self.fluid.couplings if self.fluid is not None else []
+        self.couplings = self.fluid.movers if self.fluid is not None else []
         # the probes belong to the loop: they read the fluid's cell-sorted state through its cells
         self.probes = ProbeSet(case, self.fluid.derived.h, KERNELS[case.physics.kernel]) if self.fluid else None
         self.subcycle = case.coupling.subcycle

@@ -1,4 +1,5 @@
-"""The SPH fluid as one system of the simulation: particles, neighbour cells, one leapfrog step.
+"""The SPH fluid as one system of the simulation: particles, neighbour cells, one leapfrog step. It knows no other
+system: boundary particles that a body moves are handed to it with the objects that move them.
 
 :class:`FluidSystem` owns the particle state and knows nothing of the time loop: ``step(dt)`` advances it and
 proposes the next time step (``dt_next``); :class:`sphfem.simulation.Simulation` picks the common step.
@@ -13,8 +14,6 @@ import numba as nb
 import numpy as np
 
 from ..case.schema import Case
-from ..coupling.stepping import Coupling
-from ..coupling.surface import seed
 from ..errors import Unstable
 from ..geometry.lattice import (
     LID_FACE,
@@ -184,19 +183,19 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
 class FluidSystem:
     """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
 
-    def __init__(self, case: Case, solids=()):
+    def __init__(self, case: Case, boundaries=(), movers=None):
+        """``boundaries``: sets of boundary particles that another system moves, (points (n, dim), body id) each
+        (the surfaces of FEM bodies); ``movers(pids)``, given each set's particle ids, returns the objects that move
+        them (:class:`sphfem.coupling.stepping.Coupling`): the fluid asks them only to ``locate`` their particles
+        after a sort, to ``move_particles`` onto their body at the start, and (mDBC) for ``ghosts``."""
         self.case = case
-        layers = case.particles.boundary_layers
-        attachments = [seed(b.mesh, case.particles.dx, layers, case.tank.size) for b in solids]
-        n_obst = len(case.obstacle)
-        self.state, self.derived = build_particles(
-            case, [(a.points, n_obst + k) for k, a in enumerate(attachments)])
-        n = self.state.n
-        first = n - sum(len(a.points) for a in attachments)
-        self.couplings: list[Coupling] = []
-        for body, a in zip(solids, attachments):
-            self.couplings.append(Coupling(body, a, np.arange(first, first + len(a.points))))
-            first += len(a.points)
+        self.state, self.derived = build_particles(case, list(boundaries))
+        first = self.state.n - sum(len(points) for points, _ in boundaries)
+        pids = []
+        for points, _ in boundaries:
+            pids.append(np.arange(first, first + len(points)))
+            first += len(points)
+        self.movers = list(movers(pids)) if movers is not None else []
         d = self.derived
         ph = case.physics
         self.shifting = ph.resolved_shifting
@@ -247,7 +246,7 @@ class FluidSystem:
         if ph.wall_pressure != "dynamic":
             self.walls = WallPressure(ph.wall_pressure, case.tank.size, mirrored,
                                       [(o.min, o.max) for o in case.obstacle], d.dim, d.dx, d.gravity, self._eos,
-                                      ph.rho0, d.c0, ph.gamma, self.couplings)
+                                      ph.rho0, d.c0, ph.gamma, self.movers)
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
@@ -257,8 +256,8 @@ class FluidSystem:
         self.removed_density_range = [np.inf, -np.inf]  # rho / rho0 of the particles removed for their density
         self.n_fluid0 = int(np.sum(self.state.fluid == FLUID))
         self._sort()
-        if self.couplings:  # onto the bodies' initial shape (a body may start deformed under its weight)
-            for c in self.couplings:
+        if self.movers:  # onto the bodies' initial shape (a body may start deformed under its weight)
+            for c in self.movers:
                 c.move_particles(self.state, 0.0)
             self._sort()
         self._rates()
@@ -270,9 +269,9 @@ class FluidSystem:
     def _sort(self) -> None:
         order = self.cells.sort(self.state.pos)
         self.state = self.state.take(order)
-        if self.couplings:
+        if self.movers:
             self._row_of_pid[self.state.pid] = np.arange(self.state.n)
-            for c in self.couplings:
+            for c in self.movers:
                 c.locate(self._row_of_pid)
 
     def _rates(self) -> None:
@@ -422,9 +421,9 @@ class FluidSystem:
         order = self.cells.sort(self.state.pos)
         if not np.array_equal(order, np.arange(self.state.n)):
             self.state = self.state.take(order)
-        if self.couplings:
+        if self.movers:
             self._row_of_pid[self.state.pid] = np.arange(self.state.n)
-            for c in self.couplings:
+            for c in self.movers:
                 c.locate(self._row_of_pid)
 
     # -- output ------------------------------------------------------------------------------------
