@@ -116,13 +116,13 @@ def check_steps(case: Case, index: int, dt_solid: float, fluid_dt: float | None)
     what = (f"solid[{index}] ({spec.name!r}, E = {spec.E:g} Pa, density {spec.density:g} kg/m^3): its stable step "
             f"{dt_solid:.3g} s")
     if fluid_dt is not None:
-        ratio = fluid_dt / dt_solid
+        ratio = fluid_dt / dt_solid if dt_solid > 0 else math.inf  # 0 s: a degenerate element
         if not ratio <= MAX_SUBSTEPS:
             raise CaseError(f"{what} is {ratio:.3g} times below the fluid's {fluid_dt:.3g} s, more than "
                             f"{MAX_SUBSTEPS} FEM sub-steps per fluid step; lower E, coarsen the mesh or use "
                             "analysis = 'static'")
     else:
-        steps = case.time.end / dt_solid
+        steps = case.time.end / dt_solid if dt_solid > 0 else math.inf
         if not steps <= MAX_SOLID_STEPS:
             raise CaseError(f"{what} needs {steps:.3g} steps to time.end = {case.time.end:g} s, more than "
                             f"{MAX_SOLID_STEPS:.0e}; lower E, coarsen the mesh or shorten time.end")

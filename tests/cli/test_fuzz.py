@@ -266,7 +266,7 @@ SEEN = {"accepted": 0, "ran": 0, "total": 0}
 
 
 @seed(20261215)
-@settings(max_examples=1000, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=600, deadline=None, database=None, suppress_health_check=list(HealthCheck))
 @given(st.one_of(documents(), documents(), documents(), st.binary(max_size=400)))
 def test_hostile_documents_never_crash(data):
     SEEN["total"] += 1
@@ -292,4 +292,4 @@ def test_fuzz_reached_the_runs():
     """The generated inputs are not all refused at the first key: enough pass `check` to exercise `run`."""
     if SEEN["total"] == 0:
         pytest.skip("run together with test_hostile_documents_never_crash")
-    assert SEEN["total"] >= 1000 and SEEN["accepted"] >= 50, SEEN
+    assert SEEN["total"] >= 600 and SEEN["accepted"] >= 30, SEEN

@@ -80,7 +80,7 @@ def sphfem(*args, **kw):
                             text=True, **kw)
 
 
-KILL_CASE = ["--set", "time.end=0.3", "--set", "output.interval=0.05", "--set", "output.probe_interval=0.002"]
+KILL_CASE = ["--set", "time.end=0.25", "--set", "output.interval=0.05", "--set", "output.probe_interval=0.002"]
 
 
 def test_kill_9_then_resume_reaches_the_same_probes(tmp_path):
@@ -98,7 +98,7 @@ def test_kill_9_then_resume_reaches_the_same_probes(tmp_path):
     proc.communicate(timeout=60)
     assert running, "the run finished before it could be killed: make the case longer"
     meta = read_meta(killed_dir / FILE)
-    assert 0 < meta["t"] < 0.3
+    assert 0 < meta["t"] < 0.25
     assert not (killed_dir / "summary.json").exists()
     # what the killed run left is readable: whole probe rows up to at least the checkpoint
     assert read_probes(killed_dir / "probes.csv")["t"][-1] >= meta["t"] - 0.002

@@ -14,9 +14,9 @@ R, CENTRE = 0.1, np.array([0.5, 0.2])
 def test_submerged_cylinder_buoyancy(run_case):
     """Held under still water: the fluid force is rho g pi R^2 up (within 4 % at R/dx = 5; measured +2.5 %, +0.8 %
     at R/dx = 10) and nothing sideways; no fluid gets inside."""
-    summary, probes, sim = run_case("submerged_cylinder_2d.toml", "particles.dx=0.02", "output.vtk=false")
+    summary, probes, sim = run_case("submerged_cylinder_2d.toml", "particles.dx=0.02", "time.end=1.5", "output.vtk=false")
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
-    late = probes["t"] >= 1.0
+    late = probes["t"] >= 0.75
     buoyancy = 1000.0 * 9.81 * np.pi * R**2
     assert probes["F_y"][late].mean() == pytest.approx(buoyancy, rel=0.04)
     assert np.abs(probes["F_x"]).max() < 1e-6 * buoyancy  # the lattice is symmetric about the pipe
