@@ -16,6 +16,7 @@ import psutil
 
 from .case.load import CaseError
 from .case.schema import Case
+from .sph.sources import inflow
 
 # peak bytes per particle of a run: the particle state (~170 B), its sorted copy made each step, the cell keys and
 # the step's work arrays; `sphfem bench` measures ~520 B at 150k particles (benchmarks/results), rounded up
@@ -55,13 +56,10 @@ def _particle_count(case: Case) -> float:
         n += surface * layers / dx ** (dim - 1)
     for src in case.source:
         duration = max(0.0, min(case.time.end, src.end if src.end is not None else math.inf) - src.start)
-        if src.kind == "rain":
-            area = float(np.prod(np.subtract(src.max, src.min)))
-            n += src.intensity / 3.6e6 * area * duration / dx**dim
-        else:
-            axis = next((a for a in range(dim) if src.min[a] == src.max[a]), 0)
-            face = float(np.prod([src.max[b] - src.min[b] for b in range(dim) if b != axis]))
-            n += abs(src.velocity[axis]) * duration * face / dx**dim + face * case.inlet_layers / dx ** (dim - 1)
+        rate, area = inflow(src, dim)
+        n += rate * duration / dx**dim
+        if src.kind == "inlet":  # and its buffer
+            n += area * case.inlet_layers / dx ** (dim - 1)
     return n
 
 

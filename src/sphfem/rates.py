@@ -9,9 +9,9 @@ thread count) and, with FEM bodies, its element-steps per second, in ``rates.jso
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
+from ._threads import cache_base
 from .io.atomic import write_json
 
 ASSUMED_RATE = 1.0e6  # particle-steps/s on 2 cores (docs/performance.md)
@@ -19,8 +19,7 @@ ASSUMED_FEM_RATE = 5.0e6  # element-steps/s (benchmarks/fem_forces.py: 1.8-9.7e6
 
 
 def _path() -> Path:
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return base / "sphfem" / "rates.json"
+    return cache_base() / "rates.json"
 
 
 def load() -> dict:

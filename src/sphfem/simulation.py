@@ -132,6 +132,7 @@ class Simulation:
         self.wall_before = 0.0  # wall seconds of the runs before the resume
         self.checkpoints = {"written": 0, "write_s": 0.0, "bytes": 0, "t": None, "step": None}
         self._signal: str | None = None
+        self._run_start: float | None = None  # perf_counter at the start of run()
 
     # shortcuts to the fluid (tests, benchmarks, hooks)
     @property
@@ -209,7 +210,7 @@ class Simulation:
         """A row of probes.csv and of design.csv at the current time."""
         self.probe_rows.append(self.sample())
         if self.design is not None:
-            self.design.sample(self.t, self.fluid.state, self.fluid._rho0)
+            self.design.sample(self.t, self.fluid.state, self.fluid.derived.rho0)
 
     def _design_tracker(self) -> DesignTracker | None:
         """Design numbers of every obstacle and solid of a fluid case (:mod:`sphfem.io.design`)."""
@@ -255,7 +256,7 @@ class Simulation:
         return tree
 
     def _wall_now(self) -> float:
-        return time.perf_counter() - self._run_start if getattr(self, "_run_start", None) else 0.0
+        return time.perf_counter() - self._run_start if self._run_start is not None else 0.0
 
     def write_checkpoint(self) -> Path:
         """Write ``checkpoint.h5`` into the run folder (atomically) and flush the probes; returns its path."""
@@ -485,7 +486,7 @@ class Simulation:
             status = f"unstable: {exc}"
             whole = False  # the last checkpoint is the last good state
         except OSError as exc:
-            status = f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
+            status = _output_failed(exc, out)
             whole = False
         finally:
             for sig, old in handlers.items():
@@ -507,7 +508,7 @@ class Simulation:
                 if pvd is not None and pvd.entries[-1][0] < self.t:
                     self._snapshot(pvd, self.n_vtk)
         except OSError as exc:
-            status = f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
+            status = _output_failed(exc, out)
         summary = self.summary(status, wall, compile_s, loop_s, loop_steps)
         if loop_steps >= 100:
             self._record_rates(summary)
@@ -516,11 +517,16 @@ class Simulation:
                 self._write_probes()
                 write_json(out / "summary.json", summary)
             except OSError as exc:
-                summary["status"] = status = f"output failed: {exc.strerror or exc} ({out})"
+                summary["status"] = status = _output_failed(exc, out)
         if echo is not None:
             echo(f"{status}: {self.steps} steps to t = {self.t:.4g} s in {wall:.1f} s "
                  f"({summary['particle_steps_per_s']:.3g} particle-steps/s)")
         return summary
+
+
+def _output_failed(exc: OSError, out: Path | None) -> str:
+    """The run's status when a write fails: the system's reason and the file (or the run folder)."""
+    return f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
 
 
 def _threading_layer() -> str:

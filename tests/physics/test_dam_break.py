@@ -3,18 +3,15 @@
 import numpy as np
 import pytest
 
-from tests.conftest import REFERENCE
+from sphfem.results.benchmarks import dam_break_references, rms_rel
 
 A = 0.05715
 G = 9.81
 
 
-def front_error(probes, reference: str, length: float) -> float:
-    ref = np.loadtxt(REFERENCE / reference, delimiter=",", skiprows=1)
-    ref = ref[(ref[:, 0] > 0) & (ref[:, 0] <= 3.0)]
-    t_star = probes["t"] * np.sqrt(2 * G / length)
-    z = np.interp(ref[:, 0], t_star, probes["front"] / length)
-    return float(np.sqrt(np.mean(((z - ref[:, 1]) / ref[:, 1]) ** 2)))
+def front_error(probes, ref: np.ndarray, length: float) -> float:
+    """RMS relative error of the front against ``ref`` for T <= 3."""
+    return rms_rel(probes["t"] * np.sqrt(2 * G / length), probes["front"] / length, ref, 3.0)
 
 
 BEFORE = ('physics.scheme="delta_sph"', "physics.shifting=false", "physics.surface_floor=false")
@@ -33,8 +30,9 @@ def test_front_against_experiments(run_case, physics, bound):
     assert probes["front"][0] == np.float64(A) or abs(probes["front"][0] - A) < 1e-9
     # the front only advances
     assert np.all(np.diff(probes["front"]) > -0.5 * 0.0028575)
-    err_mm = front_error(probes, "martin_moyce_1952_n2_a2.25in.csv", A)
-    err_ko = front_error(probes, "koshizuka_oka_1996.csv", A)
+    mm, ko = dam_break_references()
+    err_mm = front_error(probes, mm, A)
+    err_ko = front_error(probes, ko, A)
     assert err_mm < bound
     assert err_ko < bound
     np.testing.assert_allclose(probes["mass"], probes["mass"][0], rtol=1e-13)

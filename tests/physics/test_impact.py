@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from sphfem.results.benchmarks import buchner_metrics
 from sphfem.sph.boundary import box_ghosts, tank_ghosts
-from tests.conftest import REFERENCE
 
 H, G, RHO = 0.6, 9.81, 1000.0
 
@@ -17,15 +17,11 @@ def test_buchner_wall_pressure_coarse(run_case):
     summary, probes, _ = run_case("buchner_dam_break_2d.toml", f"particles.dx={H / 25}",
                                   f"time.end={5.0 / np.sqrt(G / H)}", "output.vtk=false")
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
-    ref = np.loadtxt(REFERENCE / "buchner_2002_pressure_P1.csv", delimiter=",", skiprows=1)
-    t = probes["t"] * np.sqrt(G / H)
-    p = probes["P1"] / (RHO * G * H)
-    wet, wet_ref = t[np.argmax(p > 0.1)], np.interp(0.1, ref[:20, 1], ref[:20, 0])
-    assert abs(wet / wet_ref - 1.0) < 0.08
-    peak = p[(t > 2.3) & (t < 3.6)].max()
-    assert peak < 3.0 * ref[(ref[:, 0] > 2.3) & (ref[:, 0] < 3.6), 1].max()
-    quasi = np.interp(np.linspace(3.3, 5.0, 200), t, p).mean()
-    assert abs(quasi / np.interp(np.linspace(3.3, 5.0, 200), ref[:, 0], ref[:, 1]).mean() - 1.0) < 0.5
+    scale = RHO * G * H
+    m = buchner_metrics(probes["t"] * np.sqrt(G / H), probes["P1"] / scale, probes["P1_point"] / scale)
+    assert abs(m["P1_arrival_rel_err"]) < 0.08
+    assert m["P1_peak_sim"] < 3.0 * m["P1_peak_exp"]
+    assert abs(m["P1_quasi_static_rel_err"]) < 0.5
     # the instantaneous point value is kept beside the sensor
     assert "P1_point" in probes and np.max(np.abs(probes["P1_point"])) > 0
 

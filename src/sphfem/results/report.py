@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import html
 import shutil
+from functools import lru_cache
 from pathlib import Path
 
 import matplotlib
@@ -100,7 +101,9 @@ def design_figure(run: Run, folder: Path) -> Path | None:
     return out
 
 
+@lru_cache(maxsize=8)
 def _points(path: Path) -> tuple[np.ndarray, dict]:
+    """A snapshot's points and point data, read once for the colour limits and the picture (read only)."""
     mesh = meshio.read(path)
     return mesh.points, mesh.point_data
 
@@ -291,6 +294,7 @@ def report(run_dir: str | Path, times: list[float] | None = None, color: str = "
     ``times``: snapshot times to draw (the nearest snapshot of each); default four spread over the run.
     """
     run = read_run(run_dir)
+    _points.cache_clear()  # a folder rerun since the last report holds new files under the same names
     folder = run.path / "report"
     if folder.exists():  # the folder is the report's own: no picture of an earlier report is left
         shutil.rmtree(folder)

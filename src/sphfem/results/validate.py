@@ -21,6 +21,7 @@ import numpy as np
 
 from ..case.load import load_case
 from ..paths import CASES
+from ..sph.sources import inflow
 from . import benchmarks as bm
 from .run import Run, read_probes, read_run
 
@@ -160,13 +161,9 @@ def source_mass(run: Run) -> dict:
     dim, dx, rho = run.case.dim, run.case.particles.dx, run.case.physics.rho0
     t = run.probes["t"]
     on = np.clip(np.minimum(t, src.end if src.end is not None else np.inf) - src.start, 0.0, None)
-    if src.kind == "rain":
-        area = float(np.prod(np.subtract(src.max, src.min)))
-        rate, unit = rho * src.intensity / 3.6e6 * area, rho * dx**dim  # one drop
-    else:
-        axis = next(a for a in range(dim) if src.min[a] == src.max[a])
-        face = float(np.prod([src.max[b] - src.min[b] for b in range(dim) if b != axis]))
-        rate, unit = rho * abs(src.velocity[axis]) * face, rho * face * dx  # one layer
+    volume_rate, area = inflow(src, dim)
+    rate = rho * volume_rate
+    unit = rho * dx**dim if src.kind == "rain" else rho * area * dx  # one drop, one layer
     added = run.probes["mass"] - run.probes["mass"][0]
     return {"created_mass_rel_err": run.summary["created_mass"] / (rate * on[-1]) - 1.0,
             "largest_gap_in_units": float(np.max(np.abs(added - rate * on)) / unit)}

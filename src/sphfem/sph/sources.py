@@ -33,6 +33,17 @@ def _active(src: Source, t0: float, t1: float) -> float:
     return max(0.0, min(t1, end) - max(t0, src.start))
 
 
+def inflow(src: Source, dim: int) -> tuple[float, float]:
+    """(volume rate while active, m^3/s (m^2/s in 2-D); the area it enters through, m^2 (m in 2-D)): rain q A over
+    its area, an inlet |u_n| A through its face."""
+    if src.kind == "rain":
+        area = float(np.prod(np.subtract(src.max, src.min)))
+        return src.intensity / 3.6e6 * area, area
+    axis = next((a for a in range(dim) if src.min[a] == src.max[a]), 0)
+    face = float(np.prod([src.max[b] - src.min[b] for b in range(dim) if b != axis]))
+    return abs(src.velocity[axis]) * face, face
+
+
 def face_lattice(lo, hi, axis: int, dx: float) -> np.ndarray:
     """Points (i + 1/2) dx on the face [lo, hi] (lo[axis] == hi[axis]), with ``len(lo)`` columns."""
     axes = [np.array([lo[a]]) if a == axis else axis_points(lo[a], hi[a], dx, False) for a in range(len(lo))]

@@ -416,15 +416,9 @@ class FluidSystem:
         for k, src in enumerate(self.sources):
             src.restore(tree["sources"][str(k)])
         self._row_of_pid = np.zeros(max(self._next_pid, self.state.n), dtype=np.int64)
-        # the saved state is cell-sorted (a step ends with the sort): binning it again gives the cell offsets and
-        # the identity order (the counting sort is stable)
-        order = self.cells.sort(self.state.pos)
-        if not np.array_equal(order, np.arange(self.state.n)):
-            self.state = self.state.take(order)
-        if self.movers:
-            self._row_of_pid[self.state.pid] = np.arange(self.state.n)
-            for c in self.movers:
-                c.locate(self._row_of_pid)
+        # the saved state is cell-sorted (a step ends with the sort): sorting it again is the identity (the
+        # counting sort is stable) and gives the cell offsets and the movers' rows
+        self._sort()
 
     # -- output ------------------------------------------------------------------------------------
     def parts(self) -> list[tuple[str, np.ndarray, dict, dict]]:
