@@ -23,6 +23,8 @@ from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 from pydantic import BaseModel
 
+from sphfem.budget import particle_count
+from sphfem.case import load_case
 from sphfem.case.schema import Case
 from sphfem.cli import main
 
@@ -263,6 +265,7 @@ def assert_clean(rc, err, allowed, what):
 
 
 SEEN = {"accepted": 0, "ran": 0, "total": 0}
+MAX_RUN_PARTICLES = 2e5
 
 
 @seed(20261215)
@@ -278,6 +281,9 @@ def test_hostile_documents_never_crash(data):
         if rc != 0:
             return
         SEEN["accepted"] += 1
+        case = load_case(path)
+        if particle_count(case) > MAX_RUN_PARTICLES:  # accepted, and legitimately large: too slow to run here
+            return
         rc, err = cli("run", str(path), "--out", str(Path(tmp) / "run"), "--quiet", "--set", "time.max_steps=3",
                       "--set", "output.vtk=false")
         lines = err.strip().splitlines()

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sphfem.case import load_case
-from sphfem.geometry.lattice import cylinder_depth
+from sphfem.geometry.shapes import cylinder_depth
 from sphfem.sph.system import build_particles
 from tests.conftest import CASES
 

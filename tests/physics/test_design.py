@@ -31,7 +31,8 @@ def run(name, tmp_path, *overrides):
 
 
 def test_still_water_force_and_run_up(tmp_path):
-    """rho g H^2 / 2 per metre within 2 % (the quasi-static force) and the run-up H within 2 %."""
+    """rho g H^2 / 2 per metre within 2 % (the quasi-static force), its moment rho g H^3 / 6 about the toe within
+    2 % and the run-up H within 2 %."""
     H = 0.4
     d = run("still_water_wall_2d.toml", tmp_path)["wall"]
     expected = 1000.0 * 9.81 * H**2 / 2
@@ -40,6 +41,10 @@ def test_still_water_force_and_run_up(tmp_path):
     assert d["overflow_volume"] == 0.0
     # the face pressure on the upstream face is the same load over the face's 0.5 m
     assert d["faces"]["x0"]["pressure_impact_mean"] * 0.5 == pytest.approx(d["force_impact_mean"], rel=0.02)
+    # the moment probe about the upstream toe: the hydrostatic load acts at H / 3, clockwise (measured -0.15 %)
+    probes = np.genfromtxt(tmp_path / "still_water_wall_2d" / "probes.csv", delimiter=",", names=True)
+    late = probes["t"] >= 0.15
+    assert probes["M_toe"][late].mean() == pytest.approx(-1000.0 * 9.81 * H**3 / 6, rel=0.02)
 
 
 def test_steady_jet_on_a_plate_impact_coefficient(tmp_path):

@@ -15,6 +15,7 @@ from typing import Any
 import tomli_w
 from pydantic import BaseModel, ValidationError
 
+from ..geometry.shapes import ShapeError, obstacle_bounds
 from ..io.sensors import find_face
 from .schema import Case
 
@@ -130,12 +131,47 @@ def load_case(source: str | Path | dict, overrides: list[str] | None = None) -> 
         except tomllib.TOMLDecodeError as exc:
             raise CaseError(f"invalid TOML: {exc}") from None
     data = apply_overrides(data, overrides or [])
+    base = Path(str(source)).parent if not isinstance(source, dict) and "\n" not in str(source) else Path.cwd()
+    _resolve_paths(data, base)
     try:
         case = Case.model_validate(data)
     except ValidationError as exc:
         raise CaseError(_describe(exc.errors()[0])) from None
     check_geometry(case)
     return case
+
+
+def _resolve_paths(data: dict, base: Path) -> None:
+    """Obstacles' STL paths relative to the case file's folder become absolute (the resolved case then runs from
+    anywhere)."""
+    obstacles = data.get("obstacle")
+    if not isinstance(obstacles, list):
+        return
+    for o in obstacles:
+        if isinstance(o, dict) and isinstance(o.get("path"), str) and not Path(o["path"]).is_absolute():
+            o["path"] = str((base / o["path"]).resolve())
+
+
+def _obstacle_shapes(case: Case, tol: float) -> None:
+    """Keys that belong to other shapes are errors; a polygon's or STL surface's bounding box becomes min / max."""
+    only = {"vertices": "polygon", "path": "stl", "rotate": "stl", "translate": "stl"}
+    for k, o in enumerate(case.obstacle):
+        for key, shape in only.items():
+            if getattr(o, key) is not None and o.shape != shape:
+                raise CaseError(f"obstacle[{k}].{key}: only with shape = {shape!r} (this obstacle is {o.shape!r})")
+        if o.scale != 1.0 and o.shape != "stl":
+            raise CaseError(f"obstacle[{k}].scale = {o.scale}: only with shape = 'stl' (this obstacle is {o.shape!r})")
+        if o.shape not in ("polygon", "stl"):
+            continue
+        try:
+            lo, hi = obstacle_bounds(o)
+        except ShapeError as exc:
+            raise CaseError(f"obstacle[{k}].path: {exc}") from None
+        for key, given, value in (("min", o.min, lo), ("max", o.max, hi)):
+            if given is not None and max(abs(a - b) for a, b in zip(given, value)) > tol:
+                raise CaseError(f"obstacle[{k}].{key} = {given}: the {o.shape}'s bounding box has {key} {value}; "
+                                f"leave min and max out for shape = {o.shape!r}")
+        o.min, o.max = lo, hi
 
 
 def _boxes_overlap(a0, a1, b0, b1, tol) -> bool:
@@ -184,6 +220,7 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"tank.size[{k}] = {s}: must be > 0")
         if s < 2 * dx:
             raise CaseError(f"tank.size[{k}] = {s}: smaller than 2 dx = {2 * dx:g}; use a finer particles.dx")
+    _obstacle_shapes(case, 1e-6 * max(size))
     boxes = [(f"fluid[{k}]", b.min, b.max) for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max) for k, o in enumerate(case.obstacle)]
     for key, lo, hi in boxes:
@@ -197,13 +234,13 @@ def check_geometry(case: Case) -> None:
             if o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps obstacle[{m}] ({o.name}); fluid may only touch it")
     for m, o in enumerate(case.obstacle):
+        if o.shape != "box" and case.physics.wall_pressure == "mdbc":
+            raise CaseError(f"obstacle[{m}].shape = {o.shape!r}: physics.wall_pressure = 'mdbc' supports box "
+                            "obstacles only; use 'dynamic' or 'mirror'")
         if o.shape == "cylinder":
             if abs((o.max[0] - o.min[0]) - (o.max[1] - o.min[1])) > tol:
                 raise CaseError(f"obstacle[{m}] ({o.name}): a cylinder's box needs a square footprint (x and y "
                                 f"extents equal), got {o.max[0] - o.min[0]:g} x {o.max[1] - o.min[1]:g} m")
-            if case.physics.wall_pressure == "mdbc":
-                raise CaseError(f"obstacle[{m}].shape = 'cylinder': physics.wall_pressure = 'mdbc' supports box "
-                                "obstacles only; use 'dynamic' or 'mirror'")
     for k, b in enumerate(case.fluid):
         for m, sol in enumerate(case.solid):
             lo, hi = _solid_box(sol)
@@ -217,8 +254,8 @@ def check_geometry(case: Case) -> None:
     for k, pr in enumerate(case.probe):
         if probe_names.count(pr.name) > 1 or pr.name == "t":
             raise CaseError(f"probe[{k}].name = {pr.name!r}: must be unique and not 't'")
-        if pr.kind == "force" and pr.obstacle not in names and pr.solid not in solid_names:
-            raise CaseError(f"probe[{k}]: 'force' needs obstacle = one of {names} or solid = one of {solid_names}")
+        if pr.kind in ("force", "moment") and pr.obstacle not in names and pr.solid not in solid_names:
+            raise CaseError(f"probe[{k}]: {pr.kind!r} needs obstacle = one of {names} or solid = one of {solid_names}")
         if pr.position is not None and pr.kind in ("pressure", "height", "velocity"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):

@@ -53,6 +53,10 @@ class Tank(Section):
         "of dx and at least 6 h")
     lid: bool = _f(False, "close the top with a wall like the floor (channels)")
     lid_velocity: list[float] | None = _f(None, "velocity of the lid's particles (a moving wall, e.g. Couette flow)", "m/s")
+    slope: float = _f(
+        0.0, "inclination of the tank (a flume) about its cross-stream axis, its floor falling towards +x: the case "
+        "is set up and computed in the channel frame (x along the floor, the last axis normal to it), gravity "
+        "rotated by the slope; positions, probes and output are in that frame", "degrees", ge=-60.0, le=60.0)
 
 
 class FluidBlock(Section):
@@ -113,13 +117,23 @@ APPROACH_HELP = ("name of a 'velocity' probe upstream: its velocity and flow dep
 
 
 class Obstacle(Section):
-    name: str = _f(..., "name used by probes (kind = 'force')")
+    name: str = _f(..., "name used by probes (kind = 'force', 'moment')")
     type: Literal["rigid"] = _f("rigid", "'rigid': fixed boundary particles")
-    shape: Literal["box", "cylinder"] = _f(
+    shape: Literal["box", "cylinder", "polygon", "stl"] = _f(
         "box", "'box': the box [min, max]; 'cylinder': in 2-D the circle, in 3-D the vertical cylinder (a pier), "
-        "inscribed in it (its footprint a square); fluid blocks may surround a cylinder (the fluid inside is cut)")
-    min: list[float] = _f(..., "lower corner of the box (of the cylinder's bounding box)", "m")
-    max: list[float] = _f(..., "upper corner of the box", "m")
+        "inscribed in it (its footprint a square); 'polygon' (2-D): the polygon through `vertices`; 'stl' (3-D): "
+        "the closed surface of the STL file `path`. Fluid blocks may surround every shape but a box (the fluid "
+        "inside is cut)")
+    min: list[float] | None = _f(None, "lower corner of the box (of the cylinder's bounding box); for 'polygon' and "
+                                 "'stl' filled in from the shape", "m")
+    max: list[float] | None = _f(None, "upper corner of the box", "m")
+    vertices: list[list[float]] | None = _f(None, "'polygon': the corners [x, y] in order (3 or more)", "m")
+    path: str | None = _f(None, "'stl': the STL file (ASCII or binary), relative to the case file's folder; units m "
+                          "after `scale`")
+    scale: float = _f(1.0, "'stl': factor on the file's coordinates (0.001 for a file in mm)", "", gt=0.0)
+    rotate: list[float] | None = _f(None, "'stl': turns about the x, y and z axes through the file's origin, in that "
+                                    "order, after scaling", "degrees")
+    translate: list[float] | None = _f(None, "'stl': displacement after scaling and turning", "m")
     approach: str | None = _f(None, APPROACH_HELP)
 
 
@@ -273,7 +287,7 @@ class Coupling(Section):
     )
 
 
-ProbeKind = Literal["pressure", "height", "front", "force", "kinetic_energy", "mass", "velocity", "displacement",
+ProbeKind = Literal["pressure", "height", "front", "force", "moment", "kinetic_energy", "mass", "velocity", "displacement",
                     "von_mises_max", "reaction"]
 
 
@@ -283,11 +297,16 @@ class Probe(Section):
     kind: ProbeKind = _f(..., "what is measured")
     position: list[float] | None = _f(
         None,
-        "'pressure', 'velocity', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D",
+        "'pressure', 'velocity', 'displacement': the point; 'height': [x] in 2-D, [x, y] in 3-D; 'moment': the "
+        "point the moment is taken about",
         "m",
     )
-    obstacle: str | None = _f(None, "'force': name of the rigid obstacle")
-    solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction', or 'force' on an elastic obstacle: name of the solid")
+    axis: list[float] | None = _f(None, "'moment', 3-D: direction of the axis through `position` (e.g. the toe line "
+                                  "of a barrier for its overturning moment): the moment about it, one column; "
+                                  "default: the moment vector about the point, three columns")
+    obstacle: str | None = _f(None, "'force', 'moment': name of the rigid obstacle")
+    solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction', or 'force' / 'moment' on an elastic "
+                           "obstacle: name of the solid")
     diameter: float | None = _f(
         None, "'pressure': diameter of a round sensor face on a wall or obstacle face (in 2-D the face's width); the "
         "pressure is averaged over the face; default: the value at the point", "m", gt=0.0)
@@ -368,12 +387,32 @@ class Case(Section):
                     raise ValueError(f"source[{k}].{w}: missing key (needed with kind = {src.kind!r})")
             if src.velocity is not None:
                 checks.append((f"source[{k}].velocity", src.velocity, d))
-        checks += [(f"obstacle[{k}].{w}", getattr(o, w), d) for k, o in enumerate(self.obstacle) for w in ("min", "max")]
+        for k, o in enumerate(self.obstacle):
+            need = {"box": ["min", "max"], "cylinder": ["min", "max"], "polygon": ["vertices"], "stl": ["path"]}[o.shape]
+            for w in need:
+                if getattr(o, w) is None:
+                    raise ValueError(f"obstacle[{k}].{w}: missing key (needed with shape = {o.shape!r})")
+            if o.shape in ("polygon", "stl") and d != (2 if o.shape == "polygon" else 3):
+                raise ValueError(f"obstacle[{k}].shape = {o.shape!r}: only in a {5 - d}-D case "
+                                 f"({'polygon' if d == 3 else 'stl'} is the {d}-D one)")
+            if o.shape == "polygon":
+                if len(o.vertices) < 3:
+                    raise ValueError(f"obstacle[{k}].vertices: {len(o.vertices)} corners, a polygon needs 3 or more")
+                checks += [(f"obstacle[{k}].vertices[{j}]", v, 2) for j, v in enumerate(o.vertices)]
+            checks += [(f"obstacle[{k}].{w}", getattr(o, w), d) for w in ("min", "max") if getattr(o, w) is not None]
+            checks += [(f"obstacle[{k}].{w}", getattr(o, w), 3) for w in ("rotate", "translate")
+                       if getattr(o, w) is not None]
         if self.physics.gravity is not None:
             checks.append(("physics.gravity", self.physics.gravity, d))
         for k, pr in enumerate(self.probe):
-            if pr.kind in ("pressure", "velocity", "displacement"):
+            if pr.kind in ("pressure", "velocity", "displacement", "moment"):
                 checks.append((f"probe[{k}].position", pr.position, d))
+            if pr.axis is not None:
+                if pr.kind != "moment" or d != 3:
+                    raise ValueError(f"probe[{k}].axis: only for kind 'moment' in a 3-D case")
+                checks.append((f"probe[{k}].axis", pr.axis, 3))
+                if math.fsum(a * a for a in pr.axis) == 0.0:
+                    raise ValueError(f"probe[{k}].axis = {pr.axis}: a direction needs a non-zero component")
             elif pr.kind == "height":
                 checks.append((f"probe[{k}].position", pr.position, d - 1))
         for key, value, n in checks:
@@ -400,8 +439,17 @@ class Case(Section):
 
     @property
     def gravity(self) -> list[float]:
+        """Gravity in the case's frame: physics.gravity (default 9.81 m/s^2 down the last axis), turned by
+        tank.slope into the channel frame (x down the floor: g_x = g sin(slope), g_normal = -g cos(slope))."""
         if self.physics.gravity is not None:
-            return list(self.physics.gravity)
-        g = [0.0] * self.dim
-        g[-1] = -9.81
+            g = list(self.physics.gravity)
+        else:
+            g = [0.0] * self.dim
+            g[-1] = -9.81
+        slope = self.tank.slope if self.tank is not None else 0.0
+        if slope != 0.0:
+            a = math.radians(slope)
+            gx, gz = g[0], g[-1]
+            g[0] = gx * math.cos(a) - gz * math.sin(a)
+            g[-1] = gx * math.sin(a) + gz * math.cos(a)
         return g

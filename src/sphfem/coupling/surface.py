@@ -1,7 +1,7 @@
 """Boundary particles of an FEM body: seeded inside the solid along its surface, attached to elements.
 
 Particles sit on a lattice of spacing ~dx aligned with the body's bounding box (the same lattice a rigid box
-obstacle gets, :func:`sphfem.geometry.lattice.box_shell`), kept where they lie inside the reference mesh and
+obstacle gets, :func:`sphfem.geometry.shapes.obstacle_shell`), kept where they lie inside the reference mesh and
 within ``layers`` spacings of its boundary. Each is attached to the element containing it by its reference
 coordinates xi; its position is then sum_a N_a(xi) x_a and its velocity sum_a N_a(xi) v_a for the current
 nodal positions x_a and velocities v_a (Ren & Shu 2020; Chrono::FSI does the same for its FEA meshes).

@@ -1,4 +1,5 @@
-"""Particle lattices: fluid boxes, tank walls and obstacles in layers of dynamic boundary particles.
+"""Particle lattices: fluid boxes and tank walls in layers of dynamic boundary particles (obstacles:
+:mod:`sphfem.geometry.shapes`).
 
 All functions return positions with ``dim`` columns (m). Fluid sits on the lattice (i + 1/2) dx from the
 box's lower corner; wall layer k lies (k + 1/2) dx outside the wall face, so the first fluid and first wall
@@ -108,51 +109,6 @@ def tank_faces(size) -> np.ndarray:
     return out
 
 
-def box_shell(lo, hi, dx: float, layers: int) -> np.ndarray:
-    """Boundary particles filling a box to ``layers`` spacings below its surface (solid if thinner)."""
-    axes = [axis_points(a, b, dx, False) for a, b in zip(lo, hi)]
-    pts = grid_points(*axes)
-    lo = np.asarray(lo, dtype=float)
-    hi = np.asarray(hi, dtype=float)
-    depth = np.min(np.minimum(pts - lo, hi - pts), axis=1)
-    return pts[depth < layers * dx]
-
-
-def cylinder_depth(pts: np.ndarray, lo, hi) -> np.ndarray:
-    """Depth of points below the surface of the circle (2-D) or vertical cylinder (3-D) inscribed in the box
-    [lo, hi] (negative outside)."""
-    lo = np.asarray(lo, dtype=float)
-    hi = np.asarray(hi, dtype=float)
-    dim = lo.size
-    flat = 2  # the axes of the circle: x, y (2-D: the section; 3-D: the footprint)
-    centre = 0.5 * (lo[:flat] + hi[:flat])
-    radius = 0.5 * (hi[0] - lo[0])
-    depth = radius - np.linalg.norm(pts[:, :flat] - centre, axis=1)
-    if dim == 3:
-        depth = np.minimum(depth, np.minimum(pts[:, 2] - lo[2], hi[2] - pts[:, 2]))
-    return depth
-
-
-def cylinder_shell(lo, hi, dx: float, layers: int) -> np.ndarray:
-    """Boundary particles filling the cylinder inscribed in [lo, hi] to ``layers`` spacings below its surface."""
-    axes = [axis_points(a, b, dx, False) for a, b in zip(lo, hi)]
-    pts = grid_points(*axes)
-    depth = cylinder_depth(pts, lo, hi)
-    return pts[(depth >= 0.0) & (depth < layers * dx)]
-
-
-def remove_inside(points: np.ndarray, boxes, tol: float, cylinders=(), gap: float = 0.0) -> np.ndarray:
-    """Drop points inside any of the (lo, hi) boxes, and those inside the cylinders (lo, hi) or within ``gap`` of
-    their surface (off the lattice a curved surface would otherwise leave fluid on top of its particles)."""
-    keep = np.ones(points.shape[0], dtype=bool)
-    for lo, hi in boxes:
-        inside = np.all((points > np.asarray(lo) + tol) & (points < np.asarray(hi) - tol), axis=1)
-        keep &= ~inside
-    for lo, hi in cylinders:
-        keep &= cylinder_depth(points, lo, hi) <= -gap
-    return points[keep]
-
-
 def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float) -> np.ndarray:
     """Pressure (Pa) at rest under stacked fluid blocks ``(lo, hi, rho)``: g times the weight per area of the fluid
     above each point (blocks whose footprint covers its horizontal position within ``margin``); below the lowest
@@ -174,4 +130,4 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float) ->
     return p
 
 
-__all__ = ["fluid_box", "tank_walls", "tank_faces", "box_shell", "remove_inside", "hydrostatic_pressure"]
+__all__ = ["fluid_box", "tank_walls", "tank_faces", "hydrostatic_pressure"]

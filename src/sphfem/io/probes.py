@@ -15,6 +15,10 @@ front
 force
     Sum of the fluid forces on the boundary particles of a rigid obstacle or an elastic one (a solid)
     (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
+moment
+    Moment of those forces about ``position``: 2-D, about the out-of-plane axis, counter-clockwise positive
+    (N m/m); 3-D, the vector (columns NAME_x, NAME_y, NAME_z, N m) or, with ``axis``, its component along the
+    axis through the point (the overturning moment about a barrier's toe line).
 kinetic_energy
     sum 1/2 m |v|^2 over fluid particles (J, or J/m in 2-D).
 mass
@@ -47,7 +51,7 @@ from .sensors import WindowMean, face_points
 AXES = "xyz"
 
 
-FLUID_KINDS = ("pressure", "height", "front", "force", "kinetic_energy", "mass", "velocity")
+FLUID_KINDS = ("pressure", "height", "front", "force", "moment", "kinetic_energy", "mass", "velocity")
 VECTOR_KINDS = ("force", "displacement", "reaction")
 
 
@@ -58,6 +62,8 @@ def probe_columns(case: Case) -> list[str]:
             columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)]
         elif pr.kind == "velocity":
             columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)] + [f"{pr.name}_depth"]
+        elif pr.kind == "moment" and case.dim == 3 and pr.axis is None:
+            columns += [f"{pr.name}_{AXES[a]}" for a in range(3)]
         else:
             columns.append(pr.name)
     return columns
@@ -183,11 +189,14 @@ class ProbeSet:
             elif pr.kind == "front":
                 near = fl & (s.pos[:, vert] < 2.0 * self.h - 0.5 * self.dx)
                 row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
-            elif pr.kind == "force":
+            elif pr.kind in ("force", "moment"):
                 body = self.body_index[pr.obstacle] if pr.obstacle is not None else self.solid_index[pr.solid]
                 sel = (s.fluid == 0) & (s.body == body)
-                f = (s.mass[sel, None] * s.acc[sel, :]).sum(axis=0)
-                row.append([float(v) for v in f[: self.dim]])
+                f = s.mass[sel, None] * s.acc[sel, :]
+                if pr.kind == "force":
+                    row.append([float(v) for v in f.sum(axis=0)[: self.dim]])
+                else:
+                    row.append(moment(s.pos[sel], f, pr.position, pr.axis, self.dim))
             elif pr.kind == "kinetic_energy":
                 row.append(float(0.5 * np.sum(s.mass[fl] * np.sum(s.vel[fl] ** 2, axis=1))))
             elif pr.kind == "mass":
@@ -213,6 +222,20 @@ class ProbeSet:
         # linear interpolation of the 1/2 crossing between samples k and k + 1
         frac = (w[k] - 0.5) / (w[k] - w[k + 1]) if w[k] != w[k + 1] else 0.0
         return float(self._zs[k] + frac * (self._zs[k + 1] - self._zs[k]))
+
+
+def moment(pos: np.ndarray, force: np.ndarray, about, axis, dim: int) -> float | list[float]:
+    """Moment of the forces (n, 3) at the points (n, 3) about the point ``about``: in 2-D the component about the
+    out-of-plane axis (counter-clockwise positive, N m/m); in 3-D the vector, or its component along ``axis`` (N m)."""
+    r = pos.copy()
+    r[:, :dim] -= np.asarray(about, dtype=float)
+    m = np.cross(r, force).sum(axis=0)
+    if dim == 2:
+        return float(m[2])
+    if axis is not None:
+        n = np.asarray(axis, dtype=float)
+        return float(m @ n / np.linalg.norm(n))
+    return [float(v) for v in m]
 
 
 def probes_csv(columns: list[str], rows: list[list[float]]) -> str:

@@ -45,6 +45,44 @@ def dam_break_metrics(t_star, z) -> dict:
     }
 
 
+# -- dam break down a frictionless slope: the ideal-fluid front of Ancey et al. (2008) ---------------------------
+def slope_front_exact(t, slope_deg: float, depth: float, x0: float, g: float = G) -> np.ndarray:
+    """Front of the ideal (frictionless, shallow-water) dam break down a slope, in the channel frame.
+
+    With x along the bed, the shallow-water equations in the frame xi = x - g sin(theta) t^2 / 2, v = u - g sin(theta) t
+    are those of a horizontal bed under g cos(theta); the front of Ritter's solution there moves at 2 c0,
+    c0 = sqrt(g cos(theta) h0) with h0 the depth (normal to the bed) at the dam, whatever the reservoir's shape
+    behind it. So x_f = x0 + 2 c0 t + g sin(theta) t^2 / 2 (Ancey, Iverson, Rentschler & Denlinger 2008, Water
+    Resour. Res. 44, W01430, the front of their exact solution)."""
+    th = np.radians(slope_deg)
+    return x0 + 2.0 * np.sqrt(g * np.cos(th) * depth) * t + 0.5 * g * np.sin(th) * np.asarray(t) ** 2
+
+
+SLOPE_SHALLOW_RUN = 10.0  # the exact solution covers the flow once the front has run this many depths
+
+
+def slope_front_metrics(t, front, slope_deg: float, depth: float, x0: float) -> dict:
+    """The front against the ideal solution over the part of the run it covers: once the front has run
+    ``SLOPE_SHALLOW_RUN`` depths beyond the dam (a long, shallow flow; before, the column's collapse is not
+    shallow-water flow). Errors relative to the distance run, x_f - x0; the front speed over the last tenth."""
+    t = np.asarray(t, dtype=float)
+    front = np.asarray(front, dtype=float)
+    exact = slope_front_exact(t, slope_deg, depth, x0)
+    sel = (front - x0) >= SLOPE_SHALLOW_RUN * depth
+    rel = (front - exact) / np.maximum(exact - x0, 1e-300)
+    last = t >= t[0] + 0.9 * (t[-1] - t[0])
+    speed = float(np.polyfit(t[last], front[last], 1)[0]) if last.sum() > 2 else float("nan")
+    exact_speed = float(np.polyfit(t[last], exact[last], 1)[0]) if last.sum() > 2 else float("nan")
+    return {
+        "covered_from_s": float(t[sel][0]) if sel.any() else float("nan"),
+        "max_abs_rel_err_covered": float(np.max(np.abs(rel[sel]))) if sel.any() else float("nan"),
+        "rel_err_end": float(rel[-1]),
+        "front_speed_end": speed,
+        "exact_speed_end": exact_speed,
+        "front_speed_rel_err_end": speed / exact_speed - 1.0,
+    }
+
+
 # -- Buchner (2002) 2-D dam break, far-wall pressure P1 ----------------------------------------------------------
 BUCHNER_H = 0.6
 BUCHNER_PEAK_WINDOW = (2.3, 3.6)  # t sqrt(g/H)

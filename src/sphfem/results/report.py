@@ -33,6 +33,7 @@ FIGSIZE = (8.0, 4.5)  # inches: 800 x 450 pixels
 GROUPS = {  # probe kind -> (group, y label)
     "pressure": ("pressures", "pressure (Pa)"),
     "force": ("forces", "force (N, N/m in 2-D)"),
+    "moment": ("moments", "moment (N m, N m/m in 2-D)"),
     "height": ("heights", "surface elevation (m)"),
     "velocity": ("velocities", "velocity (m/s), depth (m)"),
     "front": ("fronts", "front position (m)"),

@@ -15,16 +15,8 @@ import numpy as np
 
 from ..case.schema import Case
 from ..errors import Unstable
-from ..geometry.lattice import (
-    LID_FACE,
-    box_shell,
-    cylinder_shell,
-    fluid_box,
-    hydrostatic_pressure,
-    remove_inside,
-    tank_faces,
-    tank_walls,
-)
+from ..geometry.lattice import LID_FACE, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
+from ..geometry.shapes import cut_fluid, obstacle_shell
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure
 from .eos import EOS, density_at_pressure, pressures
@@ -87,10 +79,6 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     layers = case.particles.boundary_layers
     ph = case.physics
     size = case.tank.size
-    obstacles = [(o.min, o.max) for o in case.obstacle]
-    boxes = [(o.min, o.max) for o in case.obstacle if o.shape == "box"]
-    cylinders = [(o.min, o.max) for o in case.obstacle if o.shape == "cylinder"]
-    tol = 1e-9 * dx
 
     materials = resolve_materials(case)
     rho0, _, _ = phase_tables(materials, ph.rho0)
@@ -99,7 +87,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
 
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
-        pts = remove_inside(fluid_box(b.min, b.max, dx), boxes, tol, cylinders, 0.5 * dx)
+        pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
@@ -112,9 +100,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
-    for k, (lo, hi) in enumerate(obstacles):
-        shell = cylinder_shell if case.obstacle[k].shape == "cylinder" else box_shell
-        pts = shell(lo, hi, dx, layers)
+    for k, o in enumerate(case.obstacle):
+        pts = obstacle_shell(o, dx, layers)
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     for pts, body in extra:
