@@ -130,3 +130,24 @@ def test_validate_quick(tmp_path):
     assert all(b.title in report for b in BENCHMARKS) and all(name in report for name in ELSEWHERE)
     assert res.returncode == (0 if all(r["met"] for r in results) else 1), res.stderr
     assert all((tmp_path / f"{b.name}.png").exists() for b in BENCHMARKS)  # a plot for each
+
+
+def test_slope_dam_break():
+    """Issue 12: the front down a frictionless slope within 10 % of the ideal-fluid front of Ancey et al. (2008)
+    over the part of the run it covers, at 10 and 30 degrees (finest resolution). Measured: 15 % at the start of
+    that part, 7.5-7.8 % at the end -- this test fails (docs/validation.md)."""
+    run_script("validation/slope_dam_break.py")
+    finest = [r for r in metrics("slope_dam_break")["runs"] if r["resolution_H_over_dx"] == 40]
+    for r in finest:
+        assert r["max_abs_rel_err_covered"] < 0.10
+
+
+def test_terrain_lake_at_rest():
+    """Issue 12: a lake on a bumpy raster settles: largest speed below 1 % of sqrt(gH), probes within 2 % of
+    hydrostatic, no particle below the ground. Measured: the speeds do not settle -- this test fails."""
+    run_script("validation/terrain_lake.py")
+    m = metrics("terrain_lake")
+    assert m["lowest_above_ground_m"] > 0.0
+    assert m["vmax_over_sqrt_gH_end"] < 0.01
+    for name in ("p_deep", "p_mid", "p_bump"):
+        assert abs(m[f"{name}_rel_err"]) < 0.02

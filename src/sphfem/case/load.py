@@ -16,6 +16,7 @@ import tomli_w
 from pydantic import BaseModel, ValidationError
 
 from ..geometry.shapes import ShapeError, obstacle_bounds
+from ..geometry.terrain import TerrainError, check_cover, load_terrain
 from ..io.sensors import find_face
 from .schema import Case
 
@@ -142,8 +143,11 @@ def load_case(source: str | Path | dict, overrides: list[str] | None = None) -> 
 
 
 def _resolve_paths(data: dict, base: Path) -> None:
-    """Obstacles' STL paths relative to the case file's folder become absolute (the resolved case then runs from
+    """The terrain's raster and obstacles' STL paths relative to the case file's folder become absolute (the resolved case then runs from
     anywhere)."""
+    terrain = data.get("terrain")
+    if isinstance(terrain, dict) and isinstance(terrain.get("path"), str) and not Path(terrain["path"]).is_absolute():
+        terrain["path"] = str((base / terrain["path"]).resolve())
     obstacles = data.get("obstacle")
     if not isinstance(obstacles, list):
         return
@@ -172,6 +176,22 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
                 raise CaseError(f"obstacle[{k}].{key} = {given}: the {o.shape}'s bounding box has {key} {value}; "
                                 f"leave min and max out for shape = {o.shape!r}")
         o.min, o.max = lo, hi
+
+
+def _check_terrain(case: Case) -> None:
+    """A raster that reads, covers the tank and fits its height; walls of one kind (the terrain has dynamic
+    particles only)."""
+    if case.terrain is None:
+        return
+    if any(case.tank.periodic or []):
+        raise CaseError(f"tank.periodic = {case.tank.periodic}: not with a terrain (the raster does not repeat)")
+    if case.physics.wall_pressure != "dynamic":
+        raise CaseError(f"physics.wall_pressure = {case.physics.wall_pressure!r}: a terrain has dynamic boundary "
+                        "particles only; use 'dynamic'")
+    try:
+        check_cover(load_terrain(case.terrain), case.tank.size, case.particles.dx)
+    except TerrainError as exc:
+        raise CaseError(f"terrain.path: {exc}") from None
 
 
 def _boxes_overlap(a0, a1, b0, b1, tol) -> bool:
@@ -221,6 +241,7 @@ def check_geometry(case: Case) -> None:
         if s < 2 * dx:
             raise CaseError(f"tank.size[{k}] = {s}: smaller than 2 dx = {2 * dx:g}; use a finer particles.dx")
     _obstacle_shapes(case, 1e-6 * max(size))
+    _check_terrain(case)
     boxes = [(f"fluid[{k}]", b.min, b.max) for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max) for k, o in enumerate(case.obstacle)]
     for key, lo, hi in boxes:

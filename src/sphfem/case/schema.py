@@ -59,6 +59,19 @@ class Tank(Section):
         "rotated by the slope; positions, probes and output are in that frame", "degrees", ge=-60.0, le=60.0)
 
 
+class TerrainSpec(Section):
+    path: str = _f(..., "elevation raster: ESRI ASCII grid (.asc) or GeoTIFF (.tif, needs the 'sites' extra), "
+                   "relative to the case file's folder")
+    crop: list[float] | None = _f(None, "[x0, y0, x1, y1] in the raster's coordinates: use the cells whose centres "
+                                  "lie inside; default the whole raster", "m")
+    offset: list[float] | None = _f(None, "[x, y, z] subtracted from the raster's coordinates (case = (raster - "
+                                    "offset) * scale); default the crop's lower-left corner and its lowest "
+                                    "elevation", "m")
+    scale: float = _f(1.0, "factor from the raster's units to the case's metres (a model-scale site: 1/50)", "", gt=0.0)
+    resample: float | None = _f(None, "resample the raster bilinearly to this cell size before use (case frame); "
+                                "default the raster's own cells", "m", gt=0.0)
+
+
 class FluidBlock(Section):
     name: str = _f("fluid", "label of the block")
     min: list[float] = _f(..., "lower corner of the box of fluid", "m")
@@ -315,6 +328,8 @@ class Probe(Section):
         None, "'pressure': sampling rate of the sensor's logger: each value is the time average over the last "
         "sample period 1/sampling, as a transducer and its logger record; default: the value at the probe time",
         "Hz", gt=0.0)
+    direction: list[float] | None = _f(None, "'front': the horizontal direction the front is followed along ([dx] in "
+                                       "2-D, [dx, dy] in 3-D); default +x", "")
     material: str | None = _f(None, "'front', 'kinetic_energy', 'mass': count only the particles of this [[material]] "
                               "('physics' for the fluid of [physics]); default all fluid")
 
@@ -324,6 +339,8 @@ class Case(Section):
     dim: Literal[2, 3] = _f(..., "2 or 3")
     particles: Particles | None = Field(None, description="particle spacing and boundary layers (needed with fluid)")
     tank: Tank | None = Field(None, description="the tank (needed with fluid)")
+    terrain: TerrainSpec | None = Field(None, description="3-D: the floor from an elevation raster; fluid blocks are "
+                                        "cut where they lie under it (a lake: a box up to its level)")
     fluid: list[FluidBlock] = Field(default_factory=list, description="boxes of fluid ([[fluid]] tables)")
     material: list[Material] = Field(default_factory=list, description="fluid materials ([[material]] tables): "
                                      "density and rheology of each phase; a debris mixture from its Cv")
@@ -404,9 +421,20 @@ class Case(Section):
                        if getattr(o, w) is not None]
         if self.physics.gravity is not None:
             checks.append(("physics.gravity", self.physics.gravity, d))
+        if self.terrain is not None:
+            if d != 3 or not self.fluid:
+                raise ValueError("terrain: needs dim = 3 and [[fluid]] (a raster is the floor of a 3-D tank)")
+            checks += [(f"terrain.{w}", getattr(self.terrain, w), n) for w, n in (("crop", 4), ("offset", 3))
+                       if getattr(self.terrain, w) is not None]
         for k, pr in enumerate(self.probe):
             if pr.kind in ("pressure", "velocity", "displacement", "moment"):
                 checks.append((f"probe[{k}].position", pr.position, d))
+            if pr.direction is not None:
+                if pr.kind != "front":
+                    raise ValueError(f"probe[{k}].direction: only for kind 'front'")
+                checks.append((f"probe[{k}].direction", pr.direction, d - 1))
+                if math.fsum(a * a for a in pr.direction) == 0.0:
+                    raise ValueError(f"probe[{k}].direction = {pr.direction}: a direction needs a non-zero component")
             if pr.axis is not None:
                 if pr.kind != "moment" or d != 3:
                     raise ValueError(f"probe[{k}].axis: only for kind 'moment' in a 3-D case")

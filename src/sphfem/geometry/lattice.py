@@ -42,8 +42,10 @@ def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
     return s * (np.arange(n) + (0.0 if shifted else 0.5))
 
 
-def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces.
+def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: bool = False,
+               floor: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces (without ``floor``, the
+    side walls only: a terrain is the floor).
 
     No walls are made normal to a ``periodic`` axis, and the floor spans exactly one period along it. With
     ``lid`` the top is closed by a wall like the floor. Returns the points and the face each belongs to
@@ -66,7 +68,7 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
         # floor (and lid), under the side walls too
         tang = [tangential(a, sh, t) for a in range(dim - 1)]
         for z, face in ((-off, FLOOR), (height + off, LID_FACE)):
-            if face == LID_FACE and not lid:
+            if (face == LID_FACE and not lid) or (face == FLOOR and not floor):
                 continue
             pts = grid_points(*tang, np.array([z]))
             parts.append(pts)

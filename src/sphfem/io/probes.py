@@ -8,10 +8,11 @@ pressure
     last sample period, as a transducer's logger records it (:mod:`sphfem.io.sensors`).
 height
     Free-surface elevation at x (2-D) or (x, y) (3-D): the highest point of the vertical line where the kernel
-    volume fraction sum_j V_j W is at least 1/2 (m above the floor), like a wave gauge.
+    volume fraction sum_j V_j W is at least 1/2 (m above the floor), like a wave gauge; with a terrain, the flow
+    depth: that elevation less the ground's.
 front
-    Largest x of fluid particles touching the floor, i.e. within the kernel support 2h of its first particle
-    layer (at -dx/2), plus dx/2 (m).
+    Largest x (or distance along ``direction``) of fluid particles touching the floor or terrain, i.e. within the
+    kernel support 2h of its first particle layer (dx/2 under the surface), plus dx/2 (m).
 force
     Sum of the fluid forces on the boundary particles of a rigid obstacle or an elastic one (a solid)
     (N, or N/m in 2-D), columns NAME_x, NAME_y(, NAME_z).
@@ -43,6 +44,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..case.schema import Case
+from ..geometry.terrain import load_terrain
 from ..sph.interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
 from ..sph.materials import phase_of
 from ..state import Particles
@@ -118,6 +120,15 @@ class ProbeSet:
             self._vel_points = np.zeros((len(vel), 3))
             self._vel_points[:, : self.dim] = vel
         self._lines = np.concatenate(lines) if lines else np.zeros((0, 3))
+        # with a terrain, heights are depths above the ground and the front is the flow's on the ground
+        self.terrain = load_terrain(case.terrain) if case.terrain is not None else None
+        xy = np.array([pr.position[:2] for pr in case.probe if pr.kind in ("height", "velocity")]).reshape(-1, 2)
+        self._ground = self.terrain.height(xy) if self.terrain is not None else np.zeros(len(xy))
+        self._direction = []
+        for pr in case.probe:
+            d = np.zeros(3)
+            d[: self.dim - 1] = pr.direction if pr.direction is not None else [1.0] + [0.0] * (self.dim - 2)
+            self._direction.append(d / np.linalg.norm(d))
         self._phase = [phase_of(case, pr.material) if pr.material is not None else -1 for pr in case.probe]
         # pressure sensors: the points of each face (one point without a face), and the loggers that average in time
         faces = [face_points(case, pr.position, pr.diameter, pr.size) for pr in case.probe if pr.kind == "pressure"]
@@ -172,23 +183,25 @@ class ProbeSet:
         lw = lw.reshape(-1, self._zs.size) if self._zs.size else lw
         vw, vf = self._sums(self._vel_points, s, s.vel, cells)
         ip = ih = iv = 0
-        for pr, phase in zip(self.case.probe, self._phase):
+        for pr, phase, direction in zip(self.case.probe, self._phase, self._direction):
             fl = (s.fluid == 1) if phase < 0 else (s.fluid == 1) & (s.phase == phase)
             if pr.kind == "pressure":
                 lg = self._loggers[ip]
                 row.append(lg.mean(float(pressure[ip])) if lg is not None else float(pressure[ip]))
                 ip += 1
             elif pr.kind == "height":
-                row.append(self._surface(lw[ih]))
+                surface = self._surface(lw[ih])
+                row.append(max(0.0, surface - float(self._ground[ih])) if surface > 0.0 else 0.0)
                 ih += 1
             elif pr.kind == "velocity":
                 v = vf[iv] / vw[iv] if vw[iv] > 0.05 else np.zeros(3)
-                row.append([float(x) for x in v[: self.dim]] + [self._depth(lw[ih])])
+                row.append([float(x) for x in v[: self.dim]] + [self._depth(lw[ih], float(self._ground[ih]))])
                 ih += 1
                 iv += 1
             elif pr.kind == "front":
-                near = fl & (s.pos[:, vert] < 2.0 * self.h - 0.5 * self.dx)
-                row.append(float(s.pos[near, 0].max() + 0.5 * self.dx) if near.any() else 0.0)
+                above = s.pos[:, vert] if self.terrain is None else s.pos[:, 2] - self.terrain.height(s.pos[:, :2])
+                near = fl & (above < 2.0 * self.h - 0.5 * self.dx)
+                row.append(float((s.pos[near] @ direction).max() + 0.5 * self.dx) if near.any() else 0.0)
             elif pr.kind in ("force", "moment"):
                 body = self.body_index[pr.obstacle] if pr.obstacle is not None else self.solid_index[pr.solid]
                 sel = (s.fluid == 0) & (s.body == body)
@@ -203,13 +216,14 @@ class ProbeSet:
                 row.append(float(np.sum(s.mass[fl])))
         return row
 
-    def _depth(self, w: np.ndarray) -> float:
-        """Wetted extent of a vertical line (see ``velocity`` in the module docstring)."""
+    def _depth(self, w: np.ndarray, ground: float) -> float:
+        """Wetted extent of a vertical line standing on the ground at ``ground`` (see ``velocity`` in the module
+        docstring)."""
         wet = np.nonzero(w >= 0.5)[0]
         if wet.size == 0:
             return 0.0
-        if self._zs[wet[0]] < 2.0 * self.h:
-            return self._surface(w)
+        if self._zs[wet[0]] < ground + 2.0 * self.h:
+            return max(0.0, self._surface(w) - ground)
         return float(np.sum(w) * (self._zs[1] - self._zs[0]))  # volume per unit area: a jet's thickness
 
     def _surface(self, w: np.ndarray) -> float:

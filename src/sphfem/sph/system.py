@@ -17,6 +17,7 @@ from ..case.schema import Case
 from ..errors import Unstable
 from ..geometry.lattice import LID_FACE, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
 from ..geometry.shapes import cut_fluid, obstacle_shell
+from ..geometry.terrain import depth_below, floor_particles, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure
 from .eos import EOS, density_at_pressure, pressures
@@ -85,9 +86,12 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     wall_phase = len(materials)
     laminar = ph.viscosity != "artificial"
 
+    terrain = load_terrain(case.terrain) if case.terrain is not None else None
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
         pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
+        if terrain is not None:  # a lake: the box above the ground, dx/2 off it along the normal
+            pts = pts[depth_below(terrain, pts) * terrain.normal(pts[:, :2])[:, 2] >= 0.5 * dx - 1e-9 * dx]
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
@@ -97,7 +101,12 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
         xf = xf + rng.uniform(-case.particles.jitter, case.particles.jitter, xf.shape) * dx
     phase_f = np.concatenate(fluid_phase)
     periodic = case.tank.periodic or [False] * dim
-    walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid)
+    walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None)
+    if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
+        keep = depth_below(terrain, np.clip(walls, 0.0, size)) > 0.0
+        ground = floor_particles(terrain, size, dx, layers, layers * dx)
+        walls = np.concatenate([walls[keep], ground])
+        wall_face = np.concatenate([wall_face[keep], np.full(len(ground), -1, np.int32)])
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     for k, o in enumerate(case.obstacle):

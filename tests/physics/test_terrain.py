@@ -1,0 +1,134 @@
+"""Terrain from an elevation raster (sphfem.geometry.terrain): reading, the ground's particles, a lake at rest."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sphfem.case import load_case
+from sphfem.case.load import CaseError
+from sphfem.geometry.terrain import load_terrain, read_asc
+from sphfem.simulation import Simulation
+from sphfem.sph.system import build_particles
+from tests.conftest import CASES
+
+RHO, G, LEVEL = 1000.0, 9.81, 0.12
+
+
+def write_asc(path, z, cs=0.02, corner=(0.0, 0.0), centre=True):
+    """z (nx, ny), x east, y north; rows written north first."""
+    nx, ny = z.shape
+    key = "center" if centre else "corner"
+    head = f"ncols {nx}\nnrows {ny}\nxll{key} {corner[0]}\nyll{key} {corner[1]}\ncellsize {cs}\nNODATA_value -9999\n"
+    rows = "\n".join(" ".join(f"{z[i, j]:.6f}" for i in range(nx)) for j in range(ny - 1, -1, -1))
+    path.write_text(head + rows + "\n")
+    return path
+
+
+def test_read_asc_orientation(tmp_path):
+    z = np.add.outer(np.arange(4.0), 10 * np.arange(3.0))  # z = i + 10 j
+    x, y, zz = read_asc(write_asc(tmp_path / "a.asc", z, cs=2.0, corner=(100.0, 50.0), centre=False))
+    np.testing.assert_allclose(x, [101, 103, 105, 107])
+    np.testing.assert_allclose(y, [51, 53, 55])
+    np.testing.assert_array_equal(zz, z)
+
+
+def test_bilinear_surface_and_transform(tmp_path):
+    """A plane z = 0.1 x + 0.05 y is reproduced exactly between cell centres, offset and scaled."""
+    cs = 0.5
+    gx, gy = np.meshgrid(np.arange(6) * cs, np.arange(5) * cs, indexing="ij")
+    write_asc(tmp_path / "p.asc", 0.1 * gx + 0.05 * gy + 7.0, cs=cs)
+    spec = load_case(LAKE.format(path=tmp_path / "p.asc", extra="scale = 0.4")).terrain
+    t = load_terrain(spec)
+    # default offset: the corner (-cs/2) and the lowest elevation (7.0); then scaled by 0.4
+    pts = np.array([[0.3, 0.2], [0.55, 0.71], [0.9, 0.4]])
+    xr, yr = pts[:, 0] / 0.4 - 0.25, pts[:, 1] / 0.4 - 0.25
+    np.testing.assert_allclose(t.height(pts), 0.4 * (0.1 * xr + 0.05 * yr), atol=1e-12)
+    n = t.normal(pts)
+    np.testing.assert_allclose(n, np.tile(np.array([-0.1, -0.05, 1.0]) / math.sqrt(1.0125), (3, 1)), atol=1e-9)
+
+
+LAKE = """
+dim = 3
+[particles]
+dx = 0.02
+[tank]
+size = [0.8, 0.6, 0.3]
+[terrain]
+path = "{path}"
+{extra}
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.8, 0.6, 0.12]
+[time]
+end = 0.02
+"""
+
+
+def test_flat_raster_is_the_flat_tank(tmp_path):
+    """A raster of zeros gives the tank's own floor: the same particles, the same first steps."""
+    flat = write_asc(tmp_path / "flat.asc", np.zeros((41, 31)))
+    with_terrain = load_case(LAKE.format(path=flat, extra=""))
+    without = load_case(LAKE.format(path=flat, extra="").replace(f'[terrain]\npath = "{flat}"\n', ""))
+    a, _ = build_particles(with_terrain, [])
+    b, _ = build_particles(without, [])
+    order_a = np.lexsort(a.pos.T[::-1])
+    order_b = np.lexsort(b.pos.T[::-1])
+    np.testing.assert_array_equal(a.pos[order_a], b.pos[order_b])
+    np.testing.assert_array_equal(a.rho[order_a], b.rho[order_b])
+    runs = []
+    for k, case in enumerate((with_terrain, without)):
+        sim = Simulation(case, tmp_path / f"run{k}")
+        sim.run()
+        s = sim.fluid.state
+        runs.append(s.pos[np.argsort(s.pid)][s.fluid[np.argsort(s.pid)] == 1])
+    np.testing.assert_allclose(runs[0], runs[1], rtol=0, atol=1e-12)
+
+
+def test_lake_at_rest_on_bumps(tmp_path):
+    """The shipped lake on terrain_bumps.asc, 0.5 s: no fluid particle below the ground at any probe time, the
+    deep probe's pressure within 2 % of rho g (0.12 - z) and the depth gauge over the deep part within dx/2 of
+    0.12 m less the ground. (Not met, in tests/validation: the issue's speeds below 1 % of sqrt(gH) and every probe
+    within 2 %; see docs/validation.md.)"""
+    case = load_case(CASES / "terrain_lake_at_rest_3d.toml", ["time.end=0.5", "output.vtk=false"])
+    sim = Simulation(case, tmp_path / "lake")
+    terrain = load_terrain(case.terrain)
+    lowest = []
+
+    def watch(s):
+        st = s.fluid.state
+        fl = st.fluid == 1
+        lowest.append(float((st.pos[fl, 2] - terrain.height(st.pos[fl, :2])).min()))
+
+    sim.hooks.append(watch)
+    assert sim.run()["status"] == "completed"
+    assert min(lowest) > 0.0
+    probes = np.genfromtxt(tmp_path / "lake" / "probes.csv", delimiter=",", names=True)
+    late = probes["t"] >= 0.3
+    assert probes["p_deep"][late].mean() == pytest.approx(RHO * G * (LEVEL - 0.03), rel=0.02)
+    ground = float(terrain.height(np.array([[0.1, 0.5]]))[0])
+    assert abs(probes["depth_deep"][late].mean() - (LEVEL - ground)) < 0.01
+    np.testing.assert_allclose(probes["KE"][0], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("extra, expected", [
+    ("crop = [5.0, 5.0, 6.0, 6.0]", "holds 0 x 0 cell centres"),
+    ("scale = 0.5", "must cover the tank's 0 .. 0.8 m"),
+    ("offset = [0.0, 0.0, 1.0]", "must lie in 0 .. 0.26 m"),
+])
+def test_bad_rasters_one_line(tmp_path, extra, expected):
+    bumps = CASES / "terrain_bumps.asc"
+    with pytest.raises(CaseError) as err:
+        load_case(LAKE.format(path=bumps, extra=extra))
+    assert expected in str(err.value) and "\n" not in str(err.value)
+
+
+def test_nodata_and_missing(tmp_path):
+    z = np.zeros((41, 31))
+    z[5, 5] = -9999
+    with pytest.raises(CaseError, match="1 NODATA cells"):
+        load_case(LAKE.format(path=write_asc(tmp_path / "n.asc", z), extra=""))
+    with pytest.raises(CaseError, match="no such raster file"):
+        load_case(LAKE.format(path=tmp_path / "none.asc", extra=""))
+    with pytest.raises(CaseError, match="wall_pressure = 'mdbc'"):
+        load_case(LAKE.format(path=CASES / "terrain_bumps.asc", extra="") + '[physics]\nwall_pressure = "mdbc"\n')
