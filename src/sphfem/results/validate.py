@@ -280,6 +280,20 @@ def plate(run: Run) -> dict:
     return {"deflection_rel_err": _settled(run, "w_mid_y") / -7.06e-5 - 1.0}
 
 
+def slope_front(run: Run) -> dict:
+    """The front down the slope against the ideal-fluid front (Ancey et al. 2008) of the shipped column."""
+    b = run.case.fluid[0]
+    return bm.slope_front_metrics(run.probes["t"], run.probes["front"], run.case.tank.slope, b.max[-1], b.max[0])
+
+
+def plot_slope(run: Run, ax) -> None:
+    b = run.case.fluid[0]
+    t = run.probes["t"]
+    ax.plot(t, run.probes["front"], label=f"sphfem, {run.case.tank.slope:g} degrees")
+    ax.plot(t, bm.slope_front_exact(t, run.case.tank.slope, b.max[-1], b.max[0]), "k--", label="ideal fluid")
+    ax.set(xlabel="t (s)", ylabel="front along the floor (m)")
+
+
 BENCHMARKS = [
     Benchmark("hydrostatic_2d", "hydrostatic tank 2-D", "p = rho g (H - z)", "hydrostatic_2d.toml",
               [], ["particles.dx=0.01"], hydrostatic,
@@ -292,6 +306,11 @@ BENCHMARKS = [
               [Target("rms_rel_martin_moyce_T_le_3", "RMS <= 13 % (T <= 3)", at_most(0.13)),
                Target("rms_rel_koshizuka_oka_T_le_3", "RMS <= 13 % (T <= 3)", at_most(0.13))], plot_dam_break,
               [Target("front_speed_rel_err", "late speed within 3 %", within(0.03))]),
+    Benchmark("slope_dam_break_2d", "dam break down a 30 degree slope, front", "Ancey et al. 2008 (ideal fluid)",
+              "slope_dam_break_2d.toml", ["time.end=0.6", "tank.size=[2.6, 0.3]"],
+              ["particles.dx=0.0025", "time.end=0.8", "tank.size=[3.6, 0.3]"], slope_front,
+              [Target("max_abs_rel_err_covered", "within 10 % once the front has run 10 H", within(0.10))], plot_slope,
+              [Target("front_speed_rel_err_end", "end speed within 3 %", within(0.03))]),
     Benchmark("buchner_2d", "Buchner 2-D dam break, far-wall P1", "Buchner 2002", "buchner_dam_break_2d.toml",
               [f"particles.dx={bm.BUCHNER_H / 25}", "time.end=1.3", "output.interval=0.1"],
               ["time.end=1.3", "output.interval=0.1"], buchner,
@@ -350,6 +369,9 @@ BENCHMARKS = [
 
 # the benchmarks of docs/validation.md that `sphfem validate` does not run yet, and what checks them today
 ELSEWHERE = {
+    "dam break down a 10 degree slope; H/dx = 40": "validation/slope_dam_break.py",
+    "lake at rest on a raster": "tests/physics/test_terrain.py, validation/terrain_lake.py",
+    "STL obstacle against the same box; moment probe": "tests/physics/test_shapes.py, tests/physics/test_design.py",
     "neighbour search against cKDTree": "tests/unit/test_neighbours.py",
     "Bingham channel": "tests/physics/test_channel.py",
     "Bingham slump": "validation/viscous_2d.py slump",
