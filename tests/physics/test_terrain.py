@@ -132,3 +132,21 @@ def test_nodata_and_missing(tmp_path):
         load_case(LAKE.format(path=tmp_path / "none.asc", extra=""))
     with pytest.raises(CaseError, match="wall_pressure = 'mdbc'"):
         load_case(LAKE.format(path=CASES / "terrain_bumps.asc", extra="") + '[physics]\nwall_pressure = "mdbc"\n')
+
+
+def test_geotiff_reads_as_the_asc(tmp_path):
+    """The same elevations as a north-up GeoTIFF (rasterio, the 'sites' extra) and as an ESRI ASCII grid."""
+    rasterio = pytest.importorskip("rasterio")
+    from rasterio.transform import from_origin
+
+    z = np.add.outer(0.002 * np.arange(41.0), 0.001 * np.arange(31.0))
+    asc = write_asc(tmp_path / "t.asc", z, cs=0.02, corner=(300.0, 100.0), centre=False)
+    tif = tmp_path / "t.tif"
+    with rasterio.open(tif, "w", driver="GTiff", width=41, height=31, count=1, dtype="float64",
+                       transform=from_origin(300.0, 100.0 + 31 * 0.02, 0.02, 0.02)) as dst:
+        dst.write(z[:, ::-1].T, 1)  # rows from the north
+    a = load_terrain(load_case(LAKE.format(path=asc, extra="")).terrain)
+    b = load_terrain(load_case(LAKE.format(path=tif, extra="")).terrain)
+    np.testing.assert_allclose(a.x, b.x, atol=1e-9)
+    np.testing.assert_allclose(a.y, b.y, atol=1e-9)
+    np.testing.assert_allclose(a.z, b.z, atol=1e-12)
