@@ -97,8 +97,6 @@ BAD = {
     "cylinder without a square footprint": (GOOD.replace('name = "block"', 'name = "block"\nshape = "cylinder"')
                                             .replace("max = [0.7, 0.1]", "max = [0.7, 0.2]"),
                                             "a cylinder's box needs a square footprint"),
-    "mdbc with a cylinder": (GOOD.replace('name = "block"', 'name = "block"\nshape = "cylinder"')
-                             + '\n[physics]\nwall_pressure = "mdbc"\n', "supports box obstacles only"),
     "misspelt key": (GOOD + "\n[physics]\nkernal = \"muller\"\n", "did you mean 'physics.kernel'?"),
     "NaN value": (GOOD.replace("end = 0.01", "end = nan"), "time.end = nan: Input should be a finite number"),
     "infinite value": (GOOD.replace("size = [1.0, 0.5]", "size = [inf, 0.5]"), "tank.size[0] = inf"),

@@ -11,10 +11,13 @@ from tests.conftest import CASES
 R, CENTRE = 0.1, np.array([0.5, 0.2])
 
 
-def test_submerged_cylinder_buoyancy(run_case):
+@pytest.mark.parametrize("walls", ["dynamic", "mdbc"])
+def test_submerged_cylinder_buoyancy(run_case, walls):
     """Held under still water: the fluid force is rho g pi R^2 up (within 4 % at R/dx = 5; measured +2.5 %, +0.8 %
-    at R/dx = 10) and nothing sideways; no fluid gets inside."""
-    summary, probes, sim = run_case("submerged_cylinder_2d.toml", "particles.dx=0.02", "time.end=1.5", "output.vtk=false")
+    at R/dx = 10; with mdbc, the ghosts mirrored through the circle, +2.2 %) and nothing sideways; no fluid gets
+    inside."""
+    summary, probes, sim = run_case("submerged_cylinder_2d.toml", "particles.dx=0.02", "time.end=1.5", "output.vtk=false",
+                                    f'physics.wall_pressure="{walls}"')
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
     late = probes["t"] >= 0.75
     buoyancy = 1000.0 * 9.81 * np.pi * R**2

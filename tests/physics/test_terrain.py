@@ -130,7 +130,7 @@ def test_nodata_and_missing(tmp_path):
         load_case(LAKE.format(path=write_asc(tmp_path / "n.asc", z), extra=""))
     with pytest.raises(CaseError, match="no such raster file"):
         load_case(LAKE.format(path=tmp_path / "none.asc", extra=""))
-    with pytest.raises(CaseError, match="wall_pressure = 'mdbc'"):
+    with pytest.raises(CaseError, match="with a terrain only 'dynamic'"):
         load_case(LAKE.format(path=CASES / "terrain_bumps.asc", extra="") + '[physics]\nwall_pressure = "mdbc"\n')
 
 

@@ -179,15 +179,15 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
 
 
 def _check_terrain(case: Case) -> None:
-    """A raster that reads, covers the tank and fits its height; walls of one kind (the terrain has dynamic
-    particles only)."""
+    """A raster that reads, covers the tank and fits its height, in a tank that does not repeat, with dynamic
+    boundary particles."""
     if case.terrain is None:
         return
     if any(case.tank.periodic or []):
         raise CaseError(f"tank.periodic = {case.tank.periodic}: not with a terrain (the raster does not repeat)")
     if case.physics.wall_pressure != "dynamic":
-        raise CaseError(f"physics.wall_pressure = {case.physics.wall_pressure!r}: a terrain has dynamic boundary "
-                        "particles only; use 'dynamic'")
+        raise CaseError(f"physics.wall_pressure = {case.physics.wall_pressure!r}: with a terrain only 'dynamic' so far "
+                        "(the ground's mirror and mdbc pressures let a lake on bumps leak through it)")
     try:
         check_cover(load_terrain(case.terrain), case.tank.size, case.particles.dx)
     except TerrainError as exc:
@@ -255,9 +255,6 @@ def check_geometry(case: Case) -> None:
             if o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps obstacle[{m}] ({o.name}); fluid may only touch it")
     for m, o in enumerate(case.obstacle):
-        if o.shape != "box" and case.physics.wall_pressure == "mdbc":
-            raise CaseError(f"obstacle[{m}].shape = {o.shape!r}: physics.wall_pressure = 'mdbc' supports box "
-                            "obstacles only; use 'dynamic' or 'mirror'")
         if o.shape == "cylinder":
             if abs((o.max[0] - o.min[0]) - (o.max[1] - o.min[1])) > tol:
                 raise CaseError(f"obstacle[{m}] ({o.name}): a cylinder's box needs a square footprint (x and y "

@@ -69,6 +69,53 @@ def polygon_depth(pts: np.ndarray, vertices) -> np.ndarray:
     return np.where(inside, dist, -dist)
 
 
+def polygon_closest(pts: np.ndarray, vertices) -> np.ndarray:
+    """The nearest point of the polygon's boundary to each 2-D point (n, 2)."""
+    a = np.asarray(vertices, dtype=float)
+    ab = np.roll(a, -1, axis=0) - a
+    x = pts[:, None, :2]
+    t = np.clip(np.sum((x - a) * ab, axis=2) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+    near = a + t[..., None] * ab
+    k = np.argmin(np.linalg.norm(x - near, axis=2), axis=1)
+    return near[np.arange(pts.shape[0]), k]
+
+
+def cylinder_closest(pts: np.ndarray, lo, hi) -> np.ndarray:
+    """The nearest point of the cylinder's (circle's) surface: radially, or (3-D) on its top or bottom face."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    centre = 0.5 * (lo[:2] + hi[:2])
+    radius = 0.5 * (hi[0] - lo[0])
+    d = pts[:, :2] - centre
+    r = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
+    out = pts.copy()
+    out[:, :2] = centre + d * (radius / r)[:, None]
+    if lo.size == 3:
+        radial = radius - r
+        for c in (lo[2], hi[2]):
+            flat = np.abs(pts[:, 2] - c) < radial
+            out[flat] = pts[flat]
+            out[flat, 2] = c
+            radial = np.where(flat, np.abs(pts[:, 2] - c), radial)
+    return out
+
+
+def obstacle_ghosts(o, pts: np.ndarray) -> np.ndarray:
+    """Mirror images (n, dim) of an obstacle's particles through the nearest point of its surface (the ghost nodes
+    of mDBC, English et al. 2022), for the shapes that are not boxes."""
+    if o.shape == "cylinder":
+        near = cylinder_closest(pts, o.min, o.max)
+    elif o.shape == "polygon":
+        near = polygon_closest(pts, o.vertices)
+    elif o.shape == "stl":
+        import trimesh
+
+        near = trimesh.proximity.closest_point(stl_mesh(o.path, o.scale, o.rotate, o.translate), pts)[0]
+    else:
+        raise ValueError(f"obstacle shape {o.shape!r}: its ghosts come from the box's faces")
+    return 2.0 * near - pts
+
+
 def rotation(degrees) -> np.ndarray:
     """Rotation matrix of turns about x, then y, then z (degrees)."""
     out = np.eye(3)
@@ -172,4 +219,4 @@ def cut_fluid(points: np.ndarray, obstacles, dx: float) -> np.ndarray:
     return points[keep]
 
 
-__all__ = ["ShapeError", "obstacle_bounds", "obstacle_depth", "obstacle_shell", "cut_fluid", "stl_mesh"]
+__all__ = ["ShapeError", "obstacle_bounds", "obstacle_depth", "obstacle_shell", "obstacle_ghosts", "cut_fluid", "stl_mesh"]

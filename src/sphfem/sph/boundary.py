@@ -7,20 +7,23 @@ dynamic (default)
     rides on that gap, out of reach of most wall particles, and slips; and the wall makes pressure of its own
     when the fluid strikes it.
 mirror
-    After the modified DBC of English et al. (2022), at zeroth order, tank walls only: each tank-wall particle
+    After the modified DBC of English et al. (2022), at zeroth order, tank walls (and a terrain's ground) only: each tank-wall particle
     takes the pressure the fluid has at its mirror image (ghost node) in the tank (a Shepard kernel average;
     reflected across every face it lies behind, so that edge and corner particles mirror through the edge or
     corner), plus the hydrostatic difference rho g . (x_wall - x_ghost), and the density of that pressure; with no
     fluid near the ghost its pressure is 0. The fluid then rests about dx/2 from the face.
 mdbc
-    English et al. (2022)'s mDBC at first order, for tank walls, box obstacles and FEM bodies: the pressure and
+    English et al. (2022)'s mDBC at first order, for tank walls, a terrain's ground, obstacles of every shape and
+    FEM bodies: the pressure and
     its gradient at the ghost node from the first-order corrected interpolation (Liu & Liu 2006),
     p_w = p_g + (x_w - x_g) . grad p_g, and the density of that pressure. (The pressure is extrapolated rather than
     the density, which English et al. use: for one fluid with the linear equation of state the two are the same,
     and with several phases the pressure is continuous across their interface while the density jumps.) Where the
     moment matrix is near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value
-    above is used. An obstacle particle's ghost is its mirror image across the box's nearest face(s) (not those
-    lying on a tank wall); an FEM body's particle mirrors through the nearest point of the body's current surface
+    above is used. A box obstacle's particle's ghost is its mirror image across the box's nearest face(s) (not those
+    lying on a tank wall); another shape's (cylinder, polygon, STL surface) its mirror image through the nearest
+    point of the surface, and a ground particle's the point as far above the ground along its normal, both fixed
+    at the start; an FEM body's particle mirrors through the nearest point of the body's current surface
     (its anchor, :mod:`sphfem.coupling.surface`; faces on a tank wall left out). Pressures are floored at 0: a
     wall does not pull the fluid. Where the ghost sees almost no fluid (a drop or a thin sheet striking a dry
     wall) the particle keeps its dynamic (continuity) pressure: a pressure of 0 there lets drops through the wall.
@@ -74,8 +77,13 @@ class WallPressure:
     pair pass."""
 
     def __init__(self, mode: str, size, mirrored: np.ndarray, boxes, dim: int, dx: float, gravity: np.ndarray,
-                 eid: int, rho0_wall: float, c0: float, gamma: float, couplings=()):
+                 eid: int, rho0_wall: float, c0: float, gamma: float, couplings=(), fixed=None):
+        """``boxes``: (lo, hi) of each rigid obstacle (None for other shapes), body id = index; ``fixed`` (n, 3):
+        the ghost node of each particle id that has one fixed from the start (a terrain's ground in both modes,
+        shaped obstacles with mdbc), NaN elsewhere."""
         self.mode = mode
+        self.fixed = fixed if fixed is not None else np.full((0, 3), np.nan)
+        self._has_fixed = ~np.isnan(self.fixed[:, 0])
         # FEM bodies (mdbc): their couplings give each boundary particle's ghost through the body's current surface
         self.couplings = list(couplings) if mode == "mdbc" else []
         self.size = np.asarray(size, float)
@@ -86,10 +94,18 @@ class WallPressure:
         self.gravity = gravity
         self.eos = (eid, rho0_wall, c0, gamma)
 
+    def _fixed_rows(self, s) -> np.ndarray:
+        known = s.pid < self.fixed.shape[0]
+        out = np.zeros(s.n, dtype=bool)
+        out[known] = self._has_fixed[s.pid[known]]
+        return out
+
     def _members(self, s) -> np.ndarray:
-        wall = (s.fluid == 0) & (s.face >= 0)
+        wall = (s.fluid == 0) & ((s.face >= 0) | self._fixed_rows(s))
         if self.boxes:
-            wall |= (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
+            boxed = np.array([b is not None for b in self.boxes])
+            body = (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
+            wall[body] |= boxed[s.body[body]]
         for c in self.couplings:
             wall[c.rows] = True
         return wall
@@ -98,10 +114,15 @@ class WallPressure:
         x = s.pos[index]
         ghost = tank_ghosts(x, self.size, self.mirrored, self.dim)
         body = s.body[index]
-        for k, (lo, hi) in enumerate(self.boxes):
+        for k, box in enumerate(self.boxes):
             sel = (body == k) & (s.face[index] < 0)
-            if sel.any():
-                ghost[sel] = box_ghosts(x[sel], lo, hi, self.size, self.dim, 0.01 * self.dx)
+            if box is not None and sel.any():
+                ghost[sel] = box_ghosts(x[sel], box[0], box[1], self.size, self.dim, 0.01 * self.dx)
+        fixed = self._fixed_rows(s)[index]
+        if fixed.any():  # under a side wall, the ground's ghost is also mirrored into the tank (its edges, corners)
+            g = x[fixed].copy()
+            g[:, : self.dim] = self.fixed[s.pid[index][fixed], : self.dim]
+            ghost[fixed] = tank_ghosts(g, self.size, self.mirrored, self.dim)
         if self.couplings:
             where = np.full(s.n, -1, dtype=np.int64)  # row -> position in ``index``
             where[index] = np.arange(index.size)

@@ -16,7 +16,7 @@ import numpy as np
 from ..case.schema import Case
 from ..errors import Unstable
 from ..geometry.lattice import LID_FACE, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
-from ..geometry.shapes import cut_fluid, obstacle_shell
+from ..geometry.shapes import cut_fluid, obstacle_ghosts, obstacle_shell
 from ..geometry.terrain import depth_below, floor_particles, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure
@@ -49,6 +49,7 @@ class Derived:
     domain_hi: np.ndarray  # (3,)
     periodic: np.ndarray  # (3,) uint8
     rho0: np.ndarray  # (n_phases + 1,) kg/m^3: each material's rest density, the boundary particles' last
+    ghosts: np.ndarray  # (n_initial, 3) m: fixed ghost node of each initial particle id (ground, shaped obstacles), NaN if none
 
 
 def sound_speed(case: Case) -> float:
@@ -104,13 +105,19 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None)
     if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
         keep = depth_below(terrain, np.clip(walls, 0.0, size)) > 0.0
-        ground = floor_particles(terrain, size, dx, layers, layers * dx)
+        ground, ground_ghosts = floor_particles(terrain, size, dx, layers, layers * dx)
         walls = np.concatenate([walls[keep], ground])
         wall_face = np.concatenate([wall_face[keep], np.full(len(ground), -1, np.int32)])
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
+    # ghost nodes fixed at the start (mDBC, mirror): the ground's, and those of obstacles that are not boxes
+    static = [(len(walls) - len(ground), ground_ghosts)] if terrain is not None else []
+    first = len(walls)
     for k, o in enumerate(case.obstacle):
         pts = obstacle_shell(o, dx, layers)
+        if o.shape != "box" and ph.wall_pressure == "mdbc":
+            static.append((first, obstacle_ghosts(o, pts)))
+        first += len(pts)
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
     for pts, body in extra:
@@ -173,7 +180,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     for a in range(dim):
         if per[a]:
             lo[a], hi[a] = 0.0, size[a]
-    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0)
+    ghosts = np.full((n, 3), np.nan)  # by particle id; NaN where the ghost is not fixed
+    for start, gh in static:
+        ghosts[xf.shape[0] + start: xf.shape[0] + start + len(gh), :dim] = gh
+    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0, ghosts)
 
 
 class FluidSystem:
@@ -241,8 +251,9 @@ class FluidSystem:
         self.walls = None
         if ph.wall_pressure != "dynamic":
             self.walls = WallPressure(ph.wall_pressure, case.tank.size, mirrored,
-                                      [(o.min, o.max) for o in case.obstacle], d.dim, d.dx, d.gravity, self._eos,
-                                      ph.rho0, d.c0, ph.gamma, self.movers)
+                                      [(o.min, o.max) if o.shape == "box" else None for o in case.obstacle],
+                                      d.dim, d.dx, d.gravity, self._eos, ph.rho0, d.c0, ph.gamma, self.movers,
+                                      d.ghosts)
         self.n_chunks = max(1, 4 * nb.get_num_threads())
         self._vmax2 = np.zeros(self.n_chunks)
         self._amax2 = np.zeros(self.n_chunks)
