@@ -122,8 +122,11 @@ class ProbeSet:
         self._lines = np.concatenate(lines) if lines else np.zeros((0, 3))
         # with a terrain, heights are depths above the ground and the front is the flow's on the ground
         self.terrain = load_terrain(case.terrain) if case.terrain is not None else None
-        xy = np.array([pr.position[:2] for pr in case.probe if pr.kind in ("height", "velocity")]).reshape(-1, 2)
-        self._ground = self.terrain.height(xy) if self.terrain is not None else np.zeros(len(xy))
+        n_lines = sum(pr.kind in ("height", "velocity") for pr in case.probe)
+        self._ground = np.zeros(n_lines)
+        if self.terrain is not None:  # 3-D
+            self._ground = self.terrain.height(np.array([pr.position[:2] for pr in case.probe
+                                                         if pr.kind in ("height", "velocity")]).reshape(-1, 2))
         self._direction = []
         for pr in case.probe:
             d = np.zeros(3)
