@@ -143,8 +143,8 @@ def load_case(source: str | Path | dict, overrides: list[str] | None = None) -> 
 
 
 def _resolve_paths(data: dict, base: Path) -> None:
-    """The terrain's raster and obstacles' STL paths relative to the case file's folder become absolute (the resolved case then runs from
-    anywhere)."""
+    """The terrain's raster and obstacles' STL paths relative to the case file's folder become absolute (the
+    resolved case then runs from anywhere)."""
     terrain = data.get("terrain")
     if isinstance(terrain, dict) and isinstance(terrain.get("path"), str) and not Path(terrain["path"]).is_absolute():
         terrain["path"] = str((base / terrain["path"]).resolve())

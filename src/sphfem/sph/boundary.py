@@ -7,26 +7,26 @@ dynamic (default)
     rides on that gap, out of reach of most wall particles, and slips; and the wall makes pressure of its own
     when the fluid strikes it.
 mirror
-    After the modified DBC of English et al. (2022), at zeroth order, tank walls (and a terrain's ground) only: each tank-wall particle
+    After the modified DBC of English et al. (2022), at zeroth order, tank walls only: each tank-wall particle
     takes the pressure the fluid has at its mirror image (ghost node) in the tank (a Shepard kernel average;
     reflected across every face it lies behind, so that edge and corner particles mirror through the edge or
     corner), plus the hydrostatic difference rho g . (x_wall - x_ghost), and the density of that pressure; with no
     fluid near the ghost its pressure is 0. The fluid then rests about dx/2 from the face.
 mdbc
-    English et al. (2022)'s mDBC at first order, for tank walls, a terrain's ground, obstacles of every shape and
-    FEM bodies: the pressure and
-    its gradient at the ghost node from the first-order corrected interpolation (Liu & Liu 2006),
-    p_w = p_g + (x_w - x_g) . grad p_g, and the density of that pressure. (The pressure is extrapolated rather than
-    the density, which English et al. use: for one fluid with the linear equation of state the two are the same,
-    and with several phases the pressure is continuous across their interface while the density jumps.) Where the
-    moment matrix is near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value
-    above is used. A box obstacle's particle's ghost is its mirror image across the box's nearest face(s) (not those
-    lying on a tank wall); another shape's (cylinder, polygon, STL surface) its mirror image through the nearest
-    point of the surface, and a ground particle's the point as far above the ground along its normal, both fixed
-    at the start; an FEM body's particle mirrors through the nearest point of the body's current surface
-    (its anchor, :mod:`sphfem.coupling.surface`; faces on a tank wall left out). Pressures are floored at 0: a
-    wall does not pull the fluid. Where the ghost sees almost no fluid (a drop or a thin sheet striking a dry
-    wall) the particle keeps its dynamic (continuity) pressure: a pressure of 0 there lets drops through the wall.
+    English et al. (2022)'s mDBC at first order, for tank walls, obstacles of every shape and FEM bodies: the
+    pressure and its gradient at the ghost node from the first-order corrected interpolation (Liu & Liu 2006), p_w =
+    p_g + (x_w - x_g) . grad p_g, and the density of that pressure. (The pressure is extrapolated rather than the
+    density, which English et al. use: for one fluid with the linear equation of state the two are the same, and
+    with several phases the pressure is continuous across their interface while the density jumps.) Where the moment
+    matrix is near singular (|det| < DET_LIMIT: a ghost with fluid on one side only) the zeroth-order value above is
+    used. A box obstacle's particle's ghost is its mirror image across the box's nearest face(s) (not those lying on
+    a tank wall); another shape's (cylinder, polygon, STL surface) its mirror image through the nearest point of the
+    surface, fixed at the start (a terrain's ground has its ghosts too, as far above the ground along its normal,
+    but the case check keeps terrain on dynamic walls: on bumps they leak); an FEM body's particle mirrors through
+    the nearest point of the body's current surface (its anchor, :mod:`sphfem.coupling.surface`; faces on a tank
+    wall left out). Pressures are floored at 0: a wall does not pull the fluid. Where the ghost sees almost no fluid
+    (a drop or a thin sheet striking a dry wall) the particle keeps its dynamic (continuity) pressure: a pressure of
+    0 there lets drops through the wall.
 """
 
 from __future__ import annotations
@@ -79,8 +79,8 @@ class WallPressure:
     def __init__(self, mode: str, size, mirrored: np.ndarray, boxes, dim: int, dx: float, gravity: np.ndarray,
                  eid: int, rho0_wall: float, c0: float, gamma: float, couplings=(), fixed=None):
         """``boxes``: (lo, hi) of each rigid obstacle (None for other shapes), body id = index; ``fixed`` (n, 3):
-        the ghost node of each particle id that has one fixed from the start (a terrain's ground in both modes,
-        shaped obstacles with mdbc), NaN elsewhere."""
+        the ghost node of each particle id that has one fixed from the start (shaped obstacles with mdbc, a
+        terrain's ground), NaN elsewhere."""
         self.mode = mode
         self.fixed = fixed if fixed is not None else np.full((0, 3), np.nan)
         self._has_fixed = ~np.isnan(self.fixed[:, 0])
