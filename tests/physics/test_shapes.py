@@ -140,3 +140,9 @@ def test_bad_shapes_one_line(tmp_path, shape, expected):
     with pytest.raises(CaseError) as err:
         load_case(DAM_3D.format(shape=shape.format(open=opened, closed=closed)))
     assert expected in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("vertices", ["[[0.6, 0.0], [0.6, 0.0], [0.7, 0.1]]", "[[0.6, 0.0], [0.65, 0.05], [0.7, 0.1]]"])
+def test_degenerate_polygon_one_line(vertices):
+    with pytest.raises(CaseError, match="a repeated corner or no area"):
+        load_case(BOX_2D.format(shape=f'shape = "polygon"\nvertices = {vertices}'))

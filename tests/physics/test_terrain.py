@@ -115,6 +115,7 @@ def test_lake_at_rest_on_bumps(tmp_path):
     ("crop = [5.0, 5.0, 6.0, 6.0]", "holds 0 x 0 cell centres"),
     ("scale = 0.5", "must cover the tank's 0 .. 0.8 m"),
     ("offset = [0.0, 0.0, 1.0]", "must lie in 0 .. 0.26 m"),
+    ("resample = 1e-9", "below dx/4"),
 ])
 def test_bad_rasters_one_line(tmp_path, extra, expected):
     bumps = CASES / "terrain_bumps.asc"

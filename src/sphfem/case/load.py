@@ -12,6 +12,7 @@ import typing
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 from pydantic import BaseModel, ValidationError
 
@@ -167,6 +168,13 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
             raise CaseError(f"obstacle[{k}].scale = {o.scale}: only with shape = 'stl' (this obstacle is {o.shape!r})")
         if o.shape not in ("polygon", "stl"):
             continue
+        if o.shape == "polygon":
+            v = np.asarray(o.vertices, dtype=float)
+            edges = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
+            area = 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
+            if edges.min() <= tol or area <= tol * float(edges.max()):
+                raise CaseError(f"obstacle[{k}].vertices = {o.vertices}: a repeated corner or no area; give 3 or more "
+                                "distinct corners of a polygon")
         try:
             lo, hi = obstacle_bounds(o)
         except ShapeError as exc:
@@ -188,6 +196,9 @@ def _check_terrain(case: Case) -> None:
     if case.physics.wall_pressure != "dynamic":
         raise CaseError(f"physics.wall_pressure = {case.physics.wall_pressure!r}: with a terrain only 'dynamic' so far "
                         "(the ground's mirror and mdbc pressures let a lake on bumps leak through it)")
+    if case.terrain.resample is not None and case.terrain.resample < 0.25 * case.particles.dx:
+        raise CaseError(f"terrain.resample = {case.terrain.resample}: below dx/4 = {0.25 * case.particles.dx:g} m adds "
+                        "nothing (the ground's particles are dx apart)")
     try:
         check_cover(load_terrain(case.terrain), case.tank.size, case.particles.dx)
     except TerrainError as exc:

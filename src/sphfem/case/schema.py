@@ -176,9 +176,9 @@ class Physics(Section):
         "dynamic", "walls: 'dynamic' boundary particles (Crespo et al. 2007: density from continuity; the fluid "
         "stands off about h), 'mirror' (tank walls: the fluid's pressure at each wall particle's mirror image plus "
         "the hydrostatic difference, after English et al. 2022 at zeroth order) or 'mdbc' (English et al. 2022 at "
-        "first order, tank walls, terrain, obstacles of every shape and FEM bodies: pressure and its gradient at the "
-        "mirror image); with mirror "
-        "or mdbc the fluid rests dx/2 from the face, as no-slip viscous films need (sph/boundary.py)")
+        "first order, tank walls, obstacles of every shape and FEM bodies: pressure and its gradient at the mirror "
+        "image); with mirror or mdbc the fluid rests dx/2 from the face, as no-slip viscous films need "
+        "(sph/boundary.py). A terrain takes 'dynamic' only")
     shifting: bool | None = _f(
         None, "particle shifting (Sun et al. 2017's delta-plus-SPH, after Lind et al. 2012) with free-surface "
         "detection: particles drift a little from crowded towards empty places, keeping the distribution regular; "
