@@ -20,6 +20,10 @@ def test_slope_rotates_gravity():
     assert g[1] == pytest.approx(-9.81 * math.cos(math.radians(20)), rel=1e-12)
     flat = load_case(CASES / "slope_dam_break_2d.toml", ["tank.slope=0"])
     assert flat.gravity == [0.0, -9.81]
+    from sphfem.case.load import CaseError
+
+    with pytest.raises(CaseError, match="a level at or below it keeps no fluid"):
+        load_case(CASES / "slope_dam_break_2d.toml", ["fluid.0.level=-0.2"])
 
 
 @pytest.mark.parametrize("slope, end", [(10.0, 0.8), (30.0, 0.6)])
@@ -43,3 +47,68 @@ def test_front_down_a_slope(run_case, slope, end):
     rel = (probes["front"] - slope_front_exact(probes["t"], slope, H, X0))[sel]
     assert rel[-1] / (probes["front"][sel][-1] - X0) > rel[0] / (probes["front"][sel][0] - X0)
     np.testing.assert_allclose(probes["mass"], probes["mass"][0], rtol=1e-13)
+
+
+LAKE = """
+dim = 2
+[particles]
+dx = 0.01
+[tank]
+size = [1.0, 0.3]
+slope = 10.0
+[[fluid]]
+min = [0.0, 0.0]
+max = [1.0, 0.3]
+level = {level}
+[time]
+end = 0.6
+[output]
+vtk = false
+probe_interval = 0.005
+[[probe]]
+name = "p"
+kind = "pressure"
+position = [0.8, 0.08]
+[[probe]]
+name = "d_up"
+kind = "height"
+position = [0.5]
+[[probe]]
+name = "d_down"
+kind = "height"
+position = [0.9]
+"""
+
+
+def test_lake_with_a_level_surface_in_a_tilted_flume(tmp_path):
+    """fluid.level on a 10 degree slope: the water held by the downstream wall keeps a level surface in the world
+    (the gauges at x = 0.5 and 0.9 m agree on its height within dx/4; measured 0.02 dx; it settles 0.46 dx below
+    the initial level as the walls' gaps open) and the pressure below it is rho g (surface - world height) within
+    2 % (measured +0.18 %); the RMS speed after 0.6 s below 1 % of sqrt(g H) (measured 0.6 %; the largest 2.4 %).
+    The same box with its top as the level is the block without one (particle for particle)."""
+    from sphfem.case import load_case
+    from sphfem.simulation import Simulation
+    from sphfem.sph.system import build_particles
+    from tests.conftest import CASES, read_probes
+
+    th = math.radians(10.0)
+    level = -1.0 * math.sin(th) + 0.2 * math.cos(th)  # 0.2 m deep (normal) at the downstream wall, x = 1
+    sim = Simulation(load_case(LAKE.format(level=level)), tmp_path / "lake")
+    assert sim.run()["status"] == "completed"
+    probes = read_probes(tmp_path / "lake" / "probes.csv")
+    late = probes["t"] >= 0.3
+
+    def world(x, z):
+        return -x * math.sin(th) + z * math.cos(th)
+
+    up, down = world(0.5, probes["d_up"][late].mean()), world(0.9, probes["d_down"][late].mean())
+    assert abs(up - down) < 0.25 * 0.01
+    surface = 0.5 * (up + down)
+    assert probes["p"][late].mean() == pytest.approx(1000.0 * 9.81 * (surface - world(0.8, 0.08)), rel=0.02)
+    s = sim.state
+    fl = s.fluid == 1
+    assert np.sqrt(np.mean(np.sum(s.vel[fl] ** 2, axis=1))) < 0.01 * math.sqrt(9.81 * 0.2)
+    capped = build_particles(load_case(CASES / "slope_dam_break_2d.toml", ["tank.slope=0", "fluid.0.level=0.1"]), [])[0]
+    plain = build_particles(load_case(CASES / "slope_dam_break_2d.toml", ["tank.slope=0"]), [])[0]
+    np.testing.assert_array_equal(capped.pos, plain.pos)
+    np.testing.assert_allclose(capped.rho, plain.rho, rtol=1e-14)

@@ -261,6 +261,14 @@ def check_geometry(case: Case) -> None:
                 raise CaseError(f"{key}: extent {hi[a] - lo[a]:g} m along axis {a} is below dx = {dx:g} (min {lo}, max {hi})")
             if lo[a] < -tol or hi[a] > size[a] + tol:
                 raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
+    up = -np.asarray(case.gravity, dtype=float) / max(float(np.linalg.norm(case.gravity)), 1e-300)
+    for k, b in enumerate(case.fluid):
+        if b.level is not None:
+            corners = np.array(np.meshgrid(*zip(b.min, b.max), indexing="ij")).reshape(case.dim, -1).T
+            lowest = float((corners @ up).min())
+            if b.level <= lowest + 0.5 * dx:
+                raise CaseError(f"fluid[{k}].level = {b.level}: the box's lowest corner is at height {lowest:.4g} m "
+                                "(against gravity); a level at or below it keeps no fluid")
     for k, b in enumerate(case.fluid):
         for m, o in enumerate(case.obstacle):
             if o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):

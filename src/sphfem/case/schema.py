@@ -76,6 +76,10 @@ class FluidBlock(Section):
     name: str = _f("fluid", "label of the block")
     min: list[float] = _f(..., "lower corner of the box of fluid", "m")
     max: list[float] = _f(..., "upper corner of the box of fluid", "m")
+    level: float | None = _f(
+        None, "the surface of the water at rest: the box keeps the fluid below this height, measured against gravity "
+        "from the case frame's origin (with tank.slope, the world height above the floor's upstream end: a "
+        "reservoir with a level surface on a slope); default: the box's top", "m")
     material: str | None = _f(None, "name of a [[material]]; default: the fluid of [physics] (rho0, nu, rheology)")
 
 

@@ -111,19 +111,30 @@ def tank_faces(size) -> np.ndarray:
     return out
 
 
-def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float) -> np.ndarray:
-    """Pressure (Pa) at rest under stacked fluid blocks ``(lo, hi, rho)``: g times the weight per area of the fluid
-    above each point (blocks whose footprint covers its horizontal position within ``margin``); below the lowest
-    such block the pressure grows on with that block's density (the floor's wall particles). 0 where none covers."""
+def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gravity=None) -> np.ndarray:
+    """Pressure (Pa) at rest under stacked fluid blocks ``(lo, hi, rho)`` or ``(lo, hi, rho, level)``: g times the
+    weight per area of the fluid above each point (blocks whose footprint covers its horizontal position within
+    ``margin``); below the lowest such block the pressure grows on with that block's density (the floor's wall
+    particles). 0 where none covers. A block with a ``level`` (its surface at rest, a height against ``gravity``,
+    the full vector) weighs rho |g| (level - height of the point), the point held at the block's bottom below it:
+    on a slope the surface is level in the world, not in the case's frame."""
     z = points[:, -1]
     p = np.zeros(points.shape[0])
     lowest = np.full(points.shape[0], np.inf)
     rho_low = np.zeros(points.shape[0])
-    for lo, hi, rho in blocks:
+    for block in blocks:
+        lo, hi, rho = block[:3]
+        level = block[3] if len(block) > 3 else None
         over = np.ones(points.shape[0], dtype=bool)
         for a in range(points.shape[1] - 1):
             over &= (points[:, a] >= lo[a] - margin) & (points[:, a] <= hi[a] + margin)
-        p += np.where(over, rho * g * np.maximum(0.0, hi[-1] - np.maximum(z, lo[-1])), 0.0)
+        if level is None:
+            p += np.where(over, rho * g * np.maximum(0.0, hi[-1] - np.maximum(z, lo[-1])), 0.0)
+        else:
+            g_vec = np.asarray(gravity, dtype=float)[: points.shape[1]]
+            q = points.copy()
+            q[:, -1] = np.maximum(z, lo[-1])
+            p += np.where(over, rho * np.maximum(0.0, np.linalg.norm(g_vec) * level + q @ g_vec), 0.0)
         low = over & (lo[-1] < lowest)
         lowest = np.where(low, lo[-1], lowest)
         rho_low = np.where(low, rho, rho_low)

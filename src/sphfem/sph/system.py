@@ -88,9 +88,12 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     laminar = ph.viscosity != "artificial"
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
+    up = -np.asarray(case.gravity, dtype=float) / max(float(np.linalg.norm(case.gravity)), 1e-300)
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
         pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
+        if b.level is not None:  # below a surface level in the world: the height against gravity
+            pts = pts[pts @ up <= b.level - 0.5 * dx + 1e-9 * dx]
         if terrain is not None:  # a lake: the box above the ground, dx/2 off it along the normal
             pts = pts[depth_below(terrain, pts) * terrain.normal(pts[:, :2])[:, 2] >= 0.5 * dx - 1e-9 * dx]
         fluid_parts.append(pts)
@@ -131,10 +134,12 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     h_max = max(b.max[-1] for b in case.fluid)
     c0 = sound_speed(case)
 
-    blocks = [(b.min, b.max, rho0[phase_of(case, b.material)]) for b in case.fluid]
+    blocks = [(b.min, b.max, rho0[phase_of(case, b.material)], b.level) if b.level is not None
+              else (b.min, b.max, rho0[phase_of(case, b.material)]) for b in case.fluid]
     eid = EOS[ph.eos]
-    rho_f = density_at_pressure(eid, hydrostatic_pressure(xf, blocks, g_down, 0.0), rho0[phase_f], c0, ph.gamma)
-    p_b = hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx)
+    p_f = hydrostatic_pressure(xf, blocks, g_down, 0.0, g[:dim])
+    rho_f = density_at_pressure(eid, p_f, rho0[phase_f], c0, ph.gamma)
+    p_b = hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx, g[:dim])
     rho_b = np.maximum(density_at_pressure(eid, p_b, ph.rho0, c0, ph.gamma), ph.rho0)
 
     n = xf.shape[0] + xb.shape[0]
