@@ -144,6 +144,7 @@ def cmd_check(args) -> int:
     case = _load(args.case, args.set)
     from .budget import GiB, check_memory
     from .fem.body import SolidBody
+    from .geometry.terrain import load_terrain
     from .sph.system import build_particles, first_dt
 
     need = check_memory(case)
@@ -164,6 +165,18 @@ def cmd_check(args) -> int:
         lines.append(f"c0          {d.c0:.6g} m/s")
         lines.append(f"scheme      {ph.resolved_scheme}, shifting {'on' if ph.resolved_shifting else 'off'}, "
                      f"walls {ph.wall_pressure}")
+        if case.tank.slope:
+            g = case.gravity
+            lines.append(f"slope       {case.tank.slope:g} degrees: gravity in the channel frame "
+                         f"[{', '.join(f'{v:.4g}' for v in g)}] m/s^2")
+        if case.terrain is not None:
+            t = load_terrain(case.terrain)
+            lines.append(f"terrain     {Path(case.terrain.path).name}: {t.x.size} x {t.y.size} cells, elevations "
+                         f"{float(t.z.min()):.4g} .. {float(t.z.max()):.4g} m in the case frame")
+        for o in case.obstacle:
+            if o.shape != "box":
+                lines.append(f"obstacle    {o.name}: {o.shape}, bounds {[round(v, 6) for v in o.min]} .. "
+                             f"{[round(v, 6) for v in o.max]} m")
         lines += [f"material    {line}" for line in _material_lines(case)]
         for src in case.source:
             lines.append(f"source      {src.name}: {src.kind}")
