@@ -1,7 +1,7 @@
 """Checkpoints and resume: a run stopped and resumed is bit for bit the run that never stopped.
 
-2N steps against N steps + resume for N steps, for a 2-D water case, a 3-D case, a coupled SPH-FEM case and a
-case with rain; the same case twice; kill -9 in the middle of a run; SIGTERM; what a resume may change.
+2N steps against N steps + resume for N steps, for a 2-D water case, a 3-D case, a coupled SPH-FEM case, a
+case with rain, an STL dam in a sloping flume and a lake on a raster; the same case twice; kill -9 in the middle of a run; SIGTERM; what a resume may change.
 """
 
 import json
@@ -26,6 +26,8 @@ EXACT = {
     "3-D with sensors": ("spheric_test2.toml", 12, ["particles.dx=0.06"]),
     "coupled SPH-FEM": ("dam_break_elastic_plate_2d.toml", 40, ["particles.dx=0.02"]),
     "rain": ("rain_pool_2d.toml", 80, []),
+    "terrain, STL, slope": ("check_dam_stl_3d.toml", 12, ["particles.dx=0.04"]),
+    "terrain raster": ("terrain_lake_at_rest_3d.toml", 12, ["particles.dx=0.04"]),
 }
 
 
