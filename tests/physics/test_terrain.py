@@ -151,3 +151,19 @@ def test_geotiff_reads_as_the_asc(tmp_path):
     np.testing.assert_allclose(a.x, b.x, atol=1e-9)
     np.testing.assert_allclose(a.y, b.y, atol=1e-9)
     np.testing.assert_allclose(a.z, b.z, atol=1e-12)
+
+
+def test_crop_and_resample(tmp_path):
+    """A crop keeps the cells whose centres lie inside and puts its corner at the origin (the default offset);
+    resampling a plane bilinearly keeps it exact."""
+    cs = 0.5
+    gx, gy = np.meshgrid(np.arange(10) * cs, np.arange(8) * cs, indexing="ij")
+    path = write_asc(tmp_path / "p.asc", 0.1 * gx + 0.05 * gy + 7.0, cs=cs)
+    base = LAKE.format(path=path, extra="crop = [1.0, 0.5, 4.5, 3.5]\nscale = 0.2")
+    t = load_terrain(load_case(base).terrain)
+    np.testing.assert_allclose(t.x, (np.arange(2, 10) * cs - 0.75) * 0.2)  # centres 1.0 .. 4.5, corner 0.75
+    np.testing.assert_allclose(t.y, (np.arange(1, 8) * cs - 0.25) * 0.2)
+    r = load_terrain(load_case(base.replace("scale = 0.2", "scale = 0.2\nresample = 0.03")).terrain)
+    assert r.x.size > t.x.size
+    pts = np.array([[0.1, 0.1], [0.33, 0.41], [0.6, 0.55]])
+    np.testing.assert_allclose(r.height(pts), t.height(pts), atol=1e-12)

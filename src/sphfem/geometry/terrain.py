@@ -137,10 +137,16 @@ def _terrain(path: str, mtime: float, crop, offset, scale: float, resample) -> T
     x = (x - offset[0]) * scale
     y = (y - offset[1]) * scale
     z = (z - offset[2]) * scale
-    if resample is not None:
-        nx = max(2, int(round((x[-1] - x[0]) / resample)) + 1)
-        ny = max(2, int(round((y[-1] - y[0]) / resample)) + 1)
-        xs, ys = np.linspace(x[0], x[-1], nx), np.linspace(y[0], y[-1], ny)
+    if resample is not None:  # new cells over the same extent (cell edges), centres half a new cell inside
+
+        def cells(g):
+            half = 0.5 * (g[1] - g[0]) if g.size > 1 else 0.5 * cs * scale
+            lo, hi = g[0] - half, g[-1] + half
+            n = max(2, int(round((hi - lo) / resample)))
+            return lo + (hi - lo) * (np.arange(n) + 0.5) / n
+
+        xs, ys = cells(x), cells(y)
+        nx, ny = xs.size, ys.size
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
         z = _bilinear(x, y, z, gx.ravel(), gy.ravel()).reshape(nx, ny)
         x, y = xs, ys
