@@ -1,7 +1,8 @@
-"""Checkpoints and resume: a run stopped and resumed is bit for bit the run that never stopped. 2N steps against N
-steps + resume for N steps, for a 2-D water case, a 3-D case, a coupled SPH-FEM case, a case with rain, an STL dam
-in a sloping flume and a lake on a raster; the same case twice; kill -9 in the middle of a run; SIGTERM; what a
-resume may change.
+"""Checkpoints and resume: a run stopped and resumed is bit for bit the run that never stopped.
+
+2N steps against N steps + resume for N steps, for a 2-D water case, a 3-D case, a coupled SPH-FEM case, a case
+with rain, an STL dam in a sloping flume and a lake on a raster; the same case twice; kill -9 in the middle of a
+run; SIGTERM; what a resume may change.
 """
 
 import json
