@@ -261,7 +261,7 @@ def check_geometry(case: Case) -> None:
                 raise CaseError(f"{key}: extent {hi[a] - lo[a]:g} m along axis {a} is below dx = {dx:g} (min {lo}, max {hi})")
             if lo[a] < -tol or hi[a] > size[a] + tol:
                 raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
-    up = -np.asarray(case.gravity, dtype=float) / max(float(np.linalg.norm(case.gravity)), 1e-300)
+    up = case.up
     for k, b in enumerate(case.fluid):
         if b.level is not None:
             corners = np.array(np.meshgrid(*zip(b.min, b.max), indexing="ij")).reshape(case.dim, -1).T

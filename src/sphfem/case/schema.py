@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
@@ -469,6 +470,12 @@ class Case(Section):
         if self.particles is not None and self.particles.stagger is not None:
             return self.particles.stagger
         return self.dim == 2
+
+    @property
+    def up(self) -> np.ndarray:
+        """Unit vector against gravity in the case's frame: the world's up (heights, ``fluid.level``)."""
+        g = np.asarray(self.gravity, dtype=float)
+        return -g / max(float(np.linalg.norm(g)), 1e-300)
 
     @property
     def gravity(self) -> list[float]:

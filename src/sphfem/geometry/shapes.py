@@ -51,24 +51,6 @@ def cylinder_depth(pts: np.ndarray, lo, hi) -> np.ndarray:
     return depth
 
 
-def polygon_depth(pts: np.ndarray, vertices) -> np.ndarray:
-    """Signed distance to the polygon's edges, positive inside (even-odd rule), for 2-D points (n, 2)."""
-    v = np.asarray(vertices, dtype=float)
-    a = v
-    b = np.roll(v, -1, axis=0)
-    x = pts[:, None, :2]
-    ab = b - a
-    t = np.clip(np.sum((x - a) * ab, axis=2) / np.sum(ab * ab, axis=1), 0.0, 1.0)
-    dist = np.linalg.norm(x - (a + t[..., None] * ab), axis=2).min(axis=1)
-    # even-odd: a ray towards +x crosses the edges an odd number of times from inside
-    y = pts[:, None, 1]
-    crosses = (a[:, 1] > y) != (b[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = a[:, 0] + (y - a[:, 1]) * ab[:, 0] / ab[:, 1]
-    inside = np.sum(crosses & (pts[:, None, 0] < xc), axis=1) % 2 == 1
-    return np.where(inside, dist, -dist)
-
-
 def polygon_closest(pts: np.ndarray, vertices) -> np.ndarray:
     """The nearest point of the polygon's boundary to each 2-D point (n, 2)."""
     a = np.asarray(vertices, dtype=float)
@@ -78,6 +60,21 @@ def polygon_closest(pts: np.ndarray, vertices) -> np.ndarray:
     near = a + t[..., None] * ab
     k = np.argmin(np.linalg.norm(x - near, axis=2), axis=1)
     return near[np.arange(pts.shape[0]), k]
+
+
+def polygon_depth(pts: np.ndarray, vertices) -> np.ndarray:
+    """Signed distance to the polygon's edges, positive inside (even-odd rule), for 2-D points (n, 2)."""
+    a = np.asarray(vertices, dtype=float)
+    b = np.roll(a, -1, axis=0)
+    ab = b - a
+    dist = np.linalg.norm(pts[:, :2] - polygon_closest(pts, a), axis=1)
+    # even-odd: a ray towards +x crosses the edges an odd number of times from inside
+    y = pts[:, None, 1]
+    crosses = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a[:, 0] + (y - a[:, 1]) * ab[:, 0] / ab[:, 1]
+    inside = np.sum(crosses & (pts[:, None, 0] < xc), axis=1) % 2 == 1
+    return np.where(inside, dist, -dist)
 
 
 def cylinder_closest(pts: np.ndarray, lo, hi) -> np.ndarray:
@@ -110,7 +107,7 @@ def obstacle_ghosts(o, pts: np.ndarray) -> np.ndarray:
     elif o.shape == "stl":
         import trimesh
 
-        near = trimesh.proximity.closest_point(stl_mesh(o.path, o.scale, o.rotate, o.translate), pts)[0]
+        near = trimesh.proximity.closest_point(obstacle_mesh(o), pts)[0]
     else:
         raise ValueError(f"obstacle shape {o.shape!r}: its ghosts come from the box's faces")
     return 2.0 * near - pts
@@ -163,6 +160,11 @@ def stl_mesh(path, scale: float = 1.0, rotate=None, translate=None):
                 tuple(translate or (0.0, 0.0, 0.0)))
 
 
+def obstacle_mesh(o):
+    """The surface of an ``shape = "stl"`` obstacle, with its scale, turns and displacement."""
+    return stl_mesh(o.path, o.scale, o.rotate, o.translate)
+
+
 def stl_depth(pts: np.ndarray, mesh) -> np.ndarray:
     import trimesh
 
@@ -175,7 +177,7 @@ def obstacle_bounds(o) -> tuple[list[float], list[float]]:
         v = np.asarray(o.vertices, dtype=float)
         return v.min(axis=0).tolist(), v.max(axis=0).tolist()
     if o.shape == "stl":
-        b = stl_mesh(o.path, o.scale, o.rotate, o.translate).bounds
+        b = obstacle_mesh(o).bounds
         return b[0].tolist(), b[1].tolist()
     return list(o.min), list(o.max)
 
@@ -188,7 +190,7 @@ def obstacle_depth(o, pts: np.ndarray) -> np.ndarray:
         return cylinder_depth(pts, o.min, o.max)
     if o.shape == "polygon":
         return polygon_depth(pts, o.vertices)
-    return stl_depth(pts, stl_mesh(o.path, o.scale, o.rotate, o.translate))
+    return stl_depth(pts, obstacle_mesh(o))
 
 
 def obstacle_shell(o, dx: float, layers: int) -> np.ndarray:

@@ -89,6 +89,7 @@ class WallPressure:
         self.size = np.asarray(size, float)
         self.mirrored = mirrored
         self.boxes = boxes if mode == "mdbc" else []  # (lo, hi) of each rigid obstacle, body id = index
+        self._boxed = np.array([b is not None for b in self.boxes], dtype=bool)  # which obstacles are boxes
         self.dim = dim
         self.dx = dx
         self.gravity = gravity
@@ -103,9 +104,8 @@ class WallPressure:
     def _members(self, s) -> np.ndarray:
         wall = (s.fluid == 0) & ((s.face >= 0) | self._fixed_rows(s))
         if self.boxes:
-            boxed = np.array([b is not None for b in self.boxes])
             body = (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
-            wall[body] |= boxed[s.body[body]]
+            wall[body] |= self._boxed[s.body[body]]
         for c in self.couplings:
             wall[c.rows] = True
         return wall

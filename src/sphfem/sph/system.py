@@ -88,7 +88,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     laminar = ph.viscosity != "artificial"
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
-    up = -np.asarray(case.gravity, dtype=float) / max(float(np.linalg.norm(case.gravity)), 1e-300)
+    up = case.up
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
         pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
