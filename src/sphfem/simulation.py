@@ -38,6 +38,7 @@ from . import __version__, rates
 from .budget import check_memory
 from .case.load import CaseError, load_case, resolved_toml
 from .case.schema import Case
+from .coupling.rigid import RigidCoupling
 from .coupling.stepping import Coupling
 from .coupling.surface import seed
 from .errors import OutputError, Unstable
@@ -47,6 +48,7 @@ from .io.atomic import write_json, write_text
 from .io.design import DesignTracker, design_numbers
 from .io.probes import ProbeSet, probe_columns, probes_csv, sample_probes
 from .io.vtk import PvdSeries, write_vtu
+from .rigid.system import BodySystem
 from .sph.kernels import KERNELS
 from .sph.system import FluidSystem, first_dt
 
@@ -96,17 +98,27 @@ class Simulation:
         # the couplings join each FEM body to the fluid: boundary particles seeded on its surface ride on it
         attachments = [seed(b.mesh, case.particles.dx, case.particles.boundary_layers, case.tank.size)
                        for b in self.solids] if case.fluid else []
+        self.bodies = BodySystem(case, fluid_dt, []) if case.body else None
+        bodies = self.bodies.bodies if self.bodies is not None else []
         n_obst = len(case.obstacle)
         boundaries = [(a.points, n_obst + k) for k, a in enumerate(attachments)]
+        boundaries += [(b.world(b.local)[:, : case.dim], n_obst + len(self.solids) + k) for k, b in enumerate(bodies)]
+        cuts = [lambda pts, b=b: b.shape.depth(b.to_local(np.column_stack([pts, np.zeros((len(pts), 3 - case.dim))])))
+                for b in bodies]
+        dx = case.particles.dx if case.particles is not None else 0.0
 
         def couple(pids):
-            return [Coupling(b, a, p) for b, a, p in zip(self.solids, attachments, pids)]
+            fem = [Coupling(b, a, p) for b, a, p in zip(self.solids, attachments, pids)]
+            return fem + [RigidCoupling(b, p, dx) for b, p in zip(bodies, pids[len(fem):])]
 
         try:
-            self.fluid = FluidSystem(case, boundaries, couple) if case.fluid else None
+            self.fluid = FluidSystem(case, boundaries, couple, cuts) if case.fluid else None
         except ARITHMETIC as exc:
             raise Unstable(f"the fluid's first evaluation failed ({type(exc).__name__}: {exc}): its numbers leave "
                            "floating-point range; check the case's magnitudes (density, sound speed, gravity)") from None
+        if self.bodies is not None and self.fluid is not None:  # bodies strike the FEM solids' boundary particles
+            self.bodies.attach_solids([(c.body.name, lambda c=c: c.surface("x"), lambda c=c: c.surface("v"),
+                                        c.add_contact) for c in self.fluid.movers if isinstance(c, Coupling)])
         self.couplings = self.fluid.movers if self.fluid is not None else []
         # the probes belong to the loop: they read the fluid's cell-sorted state through its cells
         self.probes = ProbeSet(case, self.fluid.derived.h, KERNELS[case.physics.kernel]) if self.fluid else None
@@ -116,13 +128,14 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.hooks: list[Callable[["Simulation"], None]] = []
-        self.timing = {"fluid": 0.0, "solids": 0.0, "transfer": 0.0}  # wall seconds spent in each part of step()
+        self.timing = {"fluid": 0.0, "solids": 0.0, "bodies": 0.0, "transfer": 0.0}  # wall s in each part of step()
         self.element_steps = 0  # FEM element-steps taken (sub-steps included), for the measured rate
         self.probe_columns = probe_columns(case)
         self.probe_rows: list[list[float]] = []
         self.design = self._design_tracker()
         self.dt = self._common_dt()
         self.dt_first = self.dt
+        self.dt_prev = 0.0  # the last step's size
         # the output loop's place: next snapshot and probe times, snapshots written, the .pvd's entries
         self.next_vtk = case.output.interval if case.output.interval > 0 else math.inf
         self.next_probe = case.output.probe_interval
@@ -146,15 +159,23 @@ class Simulation:
     def _common_dt(self) -> float:
         """The fluid's step when FEM bodies sub-cycle, else the smallest stable step of all systems."""
         if self.fluid is not None and self.subcycle:
+            if self.bodies is not None:
+                return min(self.fluid.dt_next, self.bodies.dt_motion(self.fluid.derived.h, self.case.time.cfl))
             return self.fluid.dt_next
         dts = [s.dt_next for s in self.solids]
         if self.fluid is not None:
             dts.append(self.fluid.dt_next)
+        if self.bodies is not None:
+            if self.fluid is not None:  # bodies sub-step their contacts; no point outruns the fluid's CFL
+                d = self.fluid.derived
+                dts.append(self.bodies.dt_motion(d.h, self.case.time.cfl))
+            else:
+                dts.append(self.bodies.dt_free(self.case.output.probe_interval))
         return min(dts) if dts else math.inf
 
     @property
     def dynamic(self) -> bool:
-        return self.fluid is not None or any(not s.static for s in self.solids)
+        return self.fluid is not None or self.bodies is not None or any(not s.static for s in self.solids)
 
     def step(self) -> None:
         """Advance every system by the common step ``self.dt`` and choose the next one."""
@@ -177,6 +198,13 @@ class Simulation:
             body.step(dt, t_new, n)
             if not body.static:
                 self.element_steps += n * len(body.mesh.cells)
+        tb = clock()
+        if self.bodies is not None:
+            # the fluid kicks its particles with each force in two halves, the second in the next step: the bodies
+            # take the force of the last evaluation with the same weight, (dt_prev + dt) / 2, so that the momentum
+            # and angular momentum the fluid and the bodies exchange match exactly
+            self.bodies.step(dt, self.t, 0.5 * (self.dt_prev + dt) / dt if self.fluid is not None else 1.0)
+        self.dt_prev = dt
         t2 = clock()
         for c in self.couplings:
             c.move_particles(self.fluid.state, dt)
@@ -187,7 +215,8 @@ class Simulation:
                 self.probes.log(self.fluid.state, self.fluid.cells, t_new, dt)
         t4 = clock()
         self.timing["transfer"] += (t1 - t0) + (t3 - t2)
-        self.timing["solids"] += t2 - t1
+        self.timing["solids"] += tb - t1
+        self.timing["bodies"] += t2 - tb
         self.timing["fluid"] += t4 - t3
         self.t = t_new
         self.steps += 1
@@ -204,7 +233,7 @@ class Simulation:
 
     def sample(self) -> list[float]:
         fluid_values = self.probes.sample(self.fluid.state, self.fluid.cells) if self.fluid is not None else []
-        return sample_probes(self.t, self.case, fluid_values, self.solids)
+        return sample_probes(self.t, self.case, fluid_values, self.solids, self.bodies)
 
     def _sample_rows(self) -> None:
         """A row of probes.csv and of design.csv at the current time."""
@@ -238,7 +267,7 @@ class Simulation:
         """The state of every system and of the output loop (:mod:`sphfem.io.checkpoint`)."""
         out = self.case.output
         rows = np.array(self.probe_rows, dtype=np.float64).reshape(len(self.probe_rows), len(self.probe_columns))
-        loop = {"t": self.t, "steps": self.steps, "dt": self.dt, "dt_first": self.dt_first,
+        loop = {"t": self.t, "steps": self.steps, "dt": self.dt, "dt_first": self.dt_first, "dt_prev": self.dt_prev,
                 "next_vtk": self.next_vtk, "next_probe": self.next_probe, "n_vtk": self.n_vtk,
                 "interval": out.interval, "probe_interval": out.probe_interval,
                 "probe_columns": ",".join(self.probe_columns), "probe_rows": rows,
@@ -247,6 +276,8 @@ class Simulation:
                 "pvd_files": "\n".join(e[2] for e in self.pvd_entries),
                 "wall_s": self.wall_before + self._wall_now(), "timing": dict(self.timing)}
         tree = {"loop": loop, "solids": {str(k): b.checkpoint() for k, b in enumerate(self.solids)}}
+        if self.bodies is not None:
+            tree["bodies"] = self.bodies.checkpoint()
         if self.fluid is not None:
             tree["fluid"] = self.fluid.checkpoint()
         if self.design is not None:
@@ -281,6 +312,8 @@ class Simulation:
             raise CaseError("probe: the probes differ from the checkpoint's; a resumed run keeps its probes")
         for k, body in enumerate(self.solids):
             body.restore(tree["solids"][str(k)], f"solid[{k}]")
+        if self.bodies is not None:
+            self.bodies.restore(tree["bodies"])
         if self.fluid is not None:
             self.fluid.restore(tree["fluid"])
         if self.design is not None:
@@ -288,6 +321,7 @@ class Simulation:
         if self.probes is not None:
             self.probes.restore(tree["probes"])
         self.t, self.steps, self.dt, self.dt_first = loop["t"], loop["steps"], loop["dt"], loop["dt_first"]
+        self.dt_prev = loop.get("dt_prev", 0.0)
         self.next_vtk, self.next_probe, self.n_vtk = loop["next_vtk"], loop["next_probe"], loop["n_vtk"]
         out = self.case.output
         if out.interval != loop["interval"]:  # output intervals may change on resume: count from now
@@ -344,6 +378,11 @@ class Simulation:
                 cells = (body.mesh.element.meshio, body.mesh.cells)
             write_vtu(pvd.folder / fname, points, point_data, cells, cell_data)
             files.append(fname)
+        for body in self.bodies.bodies if self.bodies is not None else []:
+            name, points, point_data, cells = body.part()
+            fname = f"{name}_{index:05d}.vtu"
+            write_vtu(pvd.folder / fname, points, point_data, cells)
+            files.append(fname)
         pvd.add(self.t, files)
 
     def _write_probes(self) -> None:
@@ -360,7 +399,8 @@ class Simulation:
             rates.record(rates.fem_key(threads), self.element_steps / self.timing["solids"])
 
     def summary(self, status: str, wall_s: float, compile_s: float, loop_s: float, loop_steps: int) -> dict:
-        n = self.fluid.state.n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids)
+        n = self.fluid.state.n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids) + (
+            len(self.bodies.bodies) if self.bodies is not None else 0)
         rate = n * loop_steps / loop_s if loop_s > 0 and loop_steps > 0 else 0.0
         out = {"status": status}
         if self.fluid is not None:
@@ -371,6 +411,10 @@ class Simulation:
             "design": self.design_numbers(),
             "solids": {b.name: {"nodes": len(b.mesh.points), "elements": len(b.mesh.cells),
                                 "element": b.mesh.element.name} for b in self.solids},
+            "bodies": {b.name: {"mass": b.mass, "particles": len(b.local), "contact_points": len(b.contact_local),
+                                "position": b.c[: b.dim].tolist(), "velocity": b.v[: b.dim].tolist()}
+                       for b in (self.bodies.bodies if self.bodies is not None else [])},
+            "body_substeps": self.bodies.substeps if self.bodies is not None else 0,
             "steps": self.steps,
             "t_end": self.t,
             "dt_first": self.dt_first,

@@ -1,8 +1,8 @@
 """Checkpoints and resume: a run stopped and resumed is bit for bit the run that never stopped.
 
 2N steps against N steps + resume for N steps, for a 2-D water case, a 3-D case, a coupled SPH-FEM case, a case
-with rain, an STL dam in a sloping flume and a lake on a raster; the same case twice; kill -9 in the middle of a
-run; SIGTERM; what a resume may change.
+with rain, an STL dam in a sloping flume, a lake on a raster, a floating body and a block sliding without fluid;
+the same case twice; kill -9 in the middle of a run; SIGTERM; what a resume may change.
 """
 
 import json
@@ -29,6 +29,8 @@ EXACT = {
     "rain": ("rain_pool_2d.toml", 80, []),
     "terrain, STL, slope": ("check_dam_stl_3d.toml", 12, ["particles.dx=0.04"]),
     "terrain raster": ("terrain_lake_at_rest_3d.toml", 12, ["particles.dx=0.04"]),
+    "floating body": ("floating_box_2d.toml", 40, []),
+    "contact without fluid": ("block_on_incline_2d.toml", 200, []),
 }
 
 
@@ -47,6 +49,9 @@ def assert_same_state(a: Simulation, b: Simulation):
     for sa, sb in zip(a.solids, b.solids):
         for name in ("u", "v", "a"):
             assert np.array_equal(getattr(sa, name), getattr(sb, name)), name
+    for ba, bb in zip(a.bodies.bodies if a.bodies else [], b.bodies.bodies if b.bodies else []):
+        for name in ba.STATE:
+            assert np.array_equal(getattr(ba, name), getattr(bb, name)), name
 
 
 @pytest.mark.parametrize("label", list(EXACT))

@@ -19,6 +19,7 @@ from pydantic import BaseModel, ValidationError
 from ..geometry.shapes import ShapeError, obstacle_bounds
 from ..geometry.terrain import TerrainError, check_cover, load_terrain
 from ..io.sensors import find_face
+from ..rigid.shape import as_obstacle
 from .schema import Case
 
 
@@ -149,12 +150,13 @@ def _resolve_paths(data: dict, base: Path) -> None:
     terrain = data.get("terrain")
     if isinstance(terrain, dict) and isinstance(terrain.get("path"), str) and not Path(terrain["path"]).is_absolute():
         terrain["path"] = str((base / terrain["path"]).resolve())
-    obstacles = data.get("obstacle")
-    if not isinstance(obstacles, list):
-        return
-    for o in obstacles:
-        if isinstance(o, dict) and isinstance(o.get("path"), str) and not Path(o["path"]).is_absolute():
-            o["path"] = str((base / o["path"]).resolve())
+    for section in ("obstacle", "body"):
+        items = data.get(section)
+        if not isinstance(items, list):
+            continue
+        for o in items:
+            if isinstance(o, dict) and isinstance(o.get("path"), str) and not Path(o["path"]).is_absolute():
+                o["path"] = str((base / o["path"]).resolve())
 
 
 def _obstacle_shapes(case: Case, tol: float) -> None:
@@ -184,6 +186,64 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
                 raise CaseError(f"obstacle[{k}].{key} = {given}: the {o.shape}'s bounding box has {key} {value}; "
                                 f"leave min and max out for shape = {o.shape!r}")
         o.min, o.max = lo, hi
+
+
+def _check_bodies(case: Case, tol: float) -> None:
+    """Rigid bodies: keys of their shape only, min / max filled in, inside the tank, names unique among the things
+    probes name, contact pairs of known materials (and, without fluid, with a stiffness or a duration)."""
+    only = {"vertices": "polygon", "path": "stl", "translate": "stl"}
+    size = case.tank.size
+    dx = case.particles.dx
+    for k, b in enumerate(case.body):
+        for key, shape in only.items():
+            if getattr(b, key) is not None and b.shape != shape:
+                raise CaseError(f"body[{k}].{key}: only with shape = {shape!r} (this body is {b.shape!r})")
+        if b.scale != 1.0 and b.shape != "stl":
+            raise CaseError(f"body[{k}].scale = {b.scale}: only with shape = 'stl' (this body is {b.shape!r})")
+        if b.shape in ("polygon", "stl"):
+            try:
+                lo, hi = obstacle_bounds(as_obstacle(b))
+            except ShapeError as exc:
+                raise CaseError(f"body[{k}].path: {exc}") from None
+            if b.min is not None or b.max is not None:
+                raise CaseError(f"body[{k}].min: leave min and max out for shape = {b.shape!r} (they come from it)")
+            b.min, b.max = lo, hi
+        ext = [h - lo_ for lo_, h in zip(b.min, b.max)]
+        if min(ext) < dx - tol:
+            raise CaseError(f"body[{k}] ({b.name}): extent {min(ext):g} m is below dx = {dx:g} (min {b.min}, max "
+                            f"{b.max}); it would hold no boundary particle")
+        if b.shape == "sphere" and max(ext) - min(ext) > tol:
+            raise CaseError(f"body[{k}] ({b.name}): a sphere's box needs equal extents, got {ext}")
+        if b.shape == "cylinder" and abs(ext[0] - ext[1]) > tol:
+            raise CaseError(f"body[{k}] ({b.name}): a cylinder's box needs a square footprint, got {ext[0]:g} x "
+                            f"{ext[1]:g} m")
+        for a in range(case.dim):
+            if b.min[a] < -tol or b.max[a] > size[a] + tol:
+                raise CaseError(f"body[{k}] ({b.name}): box min {b.min}, max {b.max} lies outside the tank "
+                                + " x ".join(f"[0, {s:g}]" for s in size))
+    names = ([o.name for o in case.obstacle] + [s.name for s in case.solid] + [b.name for b in case.body]
+             + ["walls", "terrain"])
+    for b in case.body:
+        if names.count(b.name) > 1:
+            raise CaseError(f"body.name = {b.name!r}: used by another body, obstacle or solid (or reserved: walls, "
+                            "terrain); names must be unique")
+    known = {b.material for b in case.body} | {"wall"}
+    for k, c in enumerate(case.contact):
+        for m in c.materials:
+            if m not in known:
+                raise CaseError(f"contact[{k}].materials = {c.materials}: {m!r} is no body's material (have "
+                                f"{sorted(known)})")
+        if not case.fluid and c.stiffness is None and c.duration is None:
+            raise CaseError(f"contact[{k}]: a case without fluid needs stiffness or duration")
+    if not case.fluid:
+        listed = {frozenset(c.materials) for c in case.contact}
+        pairs = {frozenset((b.material, "wall")) for b in case.body if b.motion != "prescribed"}
+        pairs |= {frozenset((a.material, b.material)) for i, a in enumerate(case.body) for b in case.body[i + 1:]}
+        for pair in pairs:
+            if pair not in listed:
+                pair_names = sorted(pair) if len(pair) == 2 else sorted(pair) * 2
+                raise CaseError(f"contact: no [[contact]] table for the materials {pair_names}; a case without "
+                                "fluid needs one for each pair that can meet, with stiffness or duration")
 
 
 def _check_terrain(case: Case) -> None:
@@ -227,6 +287,17 @@ def check_geometry(case: Case) -> None:
         if pr.kind in ("displacement", "von_mises_max", "reaction"):
             if pr.solid not in solid_names:
                 raise CaseError(f"probe[{k}].solid = {pr.solid!r}: no such solid (have {solid_names})")
+        elif pr.kind in ("body_position", "body_velocity", "body_rotation"):
+            if pr.body not in [b.name for b in case.body]:
+                raise CaseError(f"probe[{k}].body = {pr.body!r}: no such body (have {[b.name for b in case.body]})")
+        elif pr.kind == "contact_force":
+            targets = [o.name for o in case.obstacle] + solid_names + [b.name for b in case.body]
+            given = [w for w in (pr.body, pr.obstacle, pr.solid) if w is not None]
+            if len(given) != 1 or given[0] not in targets:
+                raise CaseError(f"probe[{k}]: 'contact_force' needs one of body, obstacle or solid naming one of "
+                                f"{targets}")
+            if not case.body:
+                raise CaseError(f"probe[{k}].kind = 'contact_force': the case has no [[body]] to make contacts")
         elif not case.fluid:
             raise CaseError(f"probe[{k}].kind = {pr.kind!r}: a fluid probe in a case without fluid")
     if case.tank is None:
@@ -252,6 +323,7 @@ def check_geometry(case: Case) -> None:
         if s < 2 * dx:
             raise CaseError(f"tank.size[{k}] = {s}: smaller than 2 dx = {2 * dx:g}; use a finer particles.dx")
     _obstacle_shapes(case, 1e-6 * max(size))
+    _check_bodies(case, 1e-6 * max(size))
     _check_terrain(case)
     boxes = [(f"fluid[{k}]", b.min, b.max) for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max) for k, o in enumerate(case.obstacle)]
@@ -291,8 +363,11 @@ def check_geometry(case: Case) -> None:
     for k, pr in enumerate(case.probe):
         if probe_names.count(pr.name) > 1 or pr.name == "t":
             raise CaseError(f"probe[{k}].name = {pr.name!r}: must be unique and not 't'")
-        if pr.kind in ("force", "moment") and pr.obstacle not in names and pr.solid not in solid_names:
-            raise CaseError(f"probe[{k}]: {pr.kind!r} needs obstacle = one of {names} or solid = one of {solid_names}")
+        body_names = [b.name for b in case.body]
+        if pr.kind in ("force", "moment") and (pr.obstacle not in names and pr.solid not in solid_names
+                                               and pr.body not in body_names):
+            raise CaseError(f"probe[{k}]: {pr.kind!r} needs obstacle = one of {names}, solid = one of {solid_names} "
+                            f"or body = one of {body_names}")
         if pr.position is not None and pr.kind in ("pressure", "height", "velocity"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):

@@ -155,6 +155,65 @@ class Obstacle(Section):
     approach: str | None = _f(None, APPROACH_HELP)
 
 
+BODY_DOFS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+class Body(Section):
+    name: str = _f(..., "name used by probes (body_position, body_velocity, body_rotation, contact_force)")
+    shape: Literal["box", "cylinder", "sphere", "polygon", "stl"] = _f(
+        "box", "'box': the box [min, max]; 'cylinder': the circle (2-D) or vertical cylinder (3-D) inscribed in it; "
+        "'sphere': the disc (2-D) or sphere (3-D) inscribed in it (equal extents); 'polygon' (2-D): through "
+        "`vertices`; 'stl' (3-D): the closed surface of the file `path`. Fluid inside the body is cut")
+    min: list[float] | None = _f(None, "lower corner of the box (of the cylinder's, sphere's bounding box) at the "
+                                 "start, before `rotate`; 'polygon', 'stl': filled in from the shape", "m")
+    max: list[float] | None = _f(None, "upper corner", "m")
+    vertices: list[list[float]] | None = _f(None, "'polygon': the corners [x, y] in order (3 or more)", "m")
+    path: str | None = _f(None, "'stl': the STL file, relative to the case file's folder")
+    scale: float = _f(1.0, "'stl': factor on the file's coordinates", "", gt=0.0)
+    translate: list[float] | None = _f(None, "'stl': displacement of the file's surface after scaling", "m")
+    rotate: list[float] | None = _f(None, "initial orientation: turns about the x, y and z axes through the centre "
+                                    "of mass, in that order (2-D: one angle, counter-clockwise)", "degrees")
+    density: float | None = _f(None, "density of the (uniform) body; give it or `mass`", "kg/m^3", gt=0.0)
+    mass: float | None = _f(None, "mass (2-D: per metre of thickness); with a density, the density wins",
+                            "kg", gt=0.0)
+    centre: list[float] | None = _f(None, "centre of mass at the start; default the shape's centroid", "m")
+    inertia: list[float] | None = _f(
+        None, "inertia about the centre of mass at the start: 2-D [Izz] (per metre), 3-D [Ixx, Iyy, Izz, Ixy, Ixz, "
+        "Iyz]; default that of the uniform shape", "kg m^2")
+    velocity: list[float] | None = _f(None, "initial velocity of the centre of mass", "m/s")
+    angular_velocity: list[float] | None = _f(None, "initial angular velocity: 2-D [wz], 3-D [wx, wy, wz]", "rad/s")
+    motion: Literal["free", "pinned", "prescribed"] = _f(
+        "free", "'free': moved by the fluid, gravity and contacts (6 degrees of freedom, 3 in 2-D; hold some with "
+        "`fixed`); 'pinned': turns about `pivot` (3-D: about `axis` through it, a hinge; without one, a ball "
+        "joint); 'prescribed': moves with `velocity_table` and `angular_velocity_table` (a gate, a paddle)")
+    fixed: list[Literal["x", "y", "z", "rx", "ry", "rz"]] = _f(
+        [], "'free': held degrees of freedom, translations of the centre of mass along x, y, z and rotations "
+        "about the case's axes (heave only: ['x', 'rz'] in 2-D)")
+    pivot: list[float] | None = _f(None, "'pinned': the point the body turns about", "m")
+    axis: list[float] | None = _f(None, "'pinned', 3-D: direction of the hinge through `pivot`")
+    velocity_table: list[list[float]] | None = _f(
+        None, "'prescribed': rows [t, vx, vy(, vz)] of the centre's velocity, linear between rows, held after the "
+              "last (at rest before the first)", "s, m/s")
+    angular_velocity_table: list[list[float]] | None = _f(
+        None, "'prescribed': rows [t, wz] (2-D) or [t, wx, wy, wz] (3-D), as `velocity_table`", "s, rad/s")
+    material: str = _f("rock", "contact material, named by [[contact]] tables (the tank, terrain, obstacles and "
+                       "solids are 'wall')", pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class Contact(Section):
+    materials: list[str] = _f(..., "the two contact materials of the pair (bodies' `material`, 'wall')",
+                              min_length=2, max_length=2)
+    friction: float = _f(0.5, "Coulomb friction coefficient mu (friction angle atan mu)", "", ge=0.0)
+    restitution: float = _f(0.5, "coefficient of restitution of a normal impact", "", gt=0.0, le=1.0)
+    stiffness: float | None = _f(
+        None, "normal spring of the linear spring-dashpot law per contact point (2-D: per metre of thickness); "
+        "default from `duration`", "N/m", gt=0.0)
+    duration: float | None = _f(
+        None, "duration of a one-point impact of the lightest body of the pair, which sets the stiffness "
+        "(k = m (pi^2 + ln^2 e) / duration^2); default 40 first fluid steps (a case without fluid needs one of the "
+        "two)", "s", gt=0.0)
+
+
 class Physics(Section):
     gravity: list[float] | None = _f(None, "gravity vector; default: 9.81 m/s^2 down the vertical axis", "m/s^2")
     rho0: float = _f(1000.0, "reference density", "kg/m^3", gt=0.0)
@@ -307,7 +366,7 @@ class Coupling(Section):
 
 
 ProbeKind = Literal["pressure", "height", "front", "force", "moment", "kinetic_energy", "mass", "velocity", "displacement",
-                    "von_mises_max", "reaction"]
+                    "von_mises_max", "reaction", "body_position", "body_velocity", "body_rotation", "contact_force"]
 
 
 class Probe(Section):
@@ -323,7 +382,10 @@ class Probe(Section):
     axis: list[float] | None = _f(None, "'moment', 3-D: direction of the axis through `position` (e.g. the toe line "
                                   "of a barrier for its overturning moment): the moment about it, one column; "
                                   "default: the moment vector about the point, three columns")
-    obstacle: str | None = _f(None, "'force', 'moment': name of the rigid obstacle")
+    obstacle: str | None = _f(None, "'force', 'moment', 'contact_force': name of the rigid obstacle")
+    body: str | None = _f(None, "'body_position', 'body_velocity', 'body_rotation': name of the [[body]]; "
+                          "'force', 'moment': the fluid's on the body; 'contact_force': the bodies' contact force "
+                          "on the body (else on `obstacle` or `solid`)")
     solid: str | None = _f(None, "'displacement', 'von_mises_max', 'reaction', or 'force' / 'moment' on an elastic "
                            "obstacle: name of the solid")
     diameter: float | None = _f(
@@ -357,18 +419,56 @@ class Case(Section):
     output: Output = Field(default_factory=Output)
     solid: list[Solid] = Field(default_factory=list, description="deformable FEM bodies ([[solid]] tables); "
                                "in a fluid case each is an elastic obstacle coupled to the fluid")
+    body: list[Body] = Field(default_factory=list, description="rigid bodies ([[body]] tables): boulders, logs, "
+                             "floating boxes, gates; moved by the fluid, gravity and contacts")
+    contact: list[Contact] = Field(default_factory=list, description="contact laws between pairs of materials "
+                                   "([[contact]] tables); a pair not listed uses the defaults")
     coupling: Coupling = Field(default_factory=Coupling, description="SPH-FEM coupling")
     probe: list[Probe] = Field(default_factory=list, description="probes ([[probe]] tables)")
 
     @model_validator(mode="after")
     def _lengths(self) -> "Case":
         d = self.dim
-        if not self.fluid and not self.solid:
-            raise ValueError("the case has neither [[fluid]] nor [[solid]]: nothing to simulate")
+        if not self.fluid and not self.solid and not self.body:
+            raise ValueError("the case has neither [[fluid]] nor [[solid]] nor [[body]]: nothing to simulate")
         for section in ("particles", "tank"):
-            if self.fluid and getattr(self, section) is None:
-                raise ValueError(f"{section}: missing section (needed with [[fluid]])")
+            if (self.fluid or self.body) and getattr(self, section) is None:
+                raise ValueError(f"{section}: missing section (needed with [[fluid]] and [[body]])")
         checks = [("tank.size", self.tank.size, d)] if self.tank is not None else []
+        for k, b in enumerate(self.body):
+            need = {"box": ["min", "max"], "cylinder": ["min", "max"], "sphere": ["min", "max"],
+                    "polygon": ["vertices"], "stl": ["path"]}[b.shape]
+            need += {"free": [], "pinned": ["pivot"], "prescribed": ["velocity_table"]}[b.motion]
+            for w in need:
+                if getattr(b, w) is None:
+                    raise ValueError(f"body[{k}].{w}: missing key (needed with shape = {b.shape!r}, motion = {b.motion!r})")
+            if b.density is None and b.mass is None and b.motion != "prescribed":
+                raise ValueError(f"body[{k}]: needs density or mass (motion = {b.motion!r})")
+            if b.shape in ("polygon", "stl") and d != (2 if b.shape == "polygon" else 3):
+                raise ValueError(f"body[{k}].shape = {b.shape!r}: only in a {5 - d}-D case")
+            if b.fixed and b.motion != "free":
+                raise ValueError(f"body[{k}].fixed: only with motion = 'free'")
+            bad = [w for w in b.fixed if w in (("z", "rx", "ry") if d == 2 else ())]
+            if bad:
+                raise ValueError(f"body[{k}].fixed = {b.fixed}: {bad[0]!r} is not a degree of freedom in 2-D "
+                                 "(x, y, rz)")
+            rot = 1 if d == 2 else 3
+            checks += [(f"body[{k}].{w}", getattr(b, w), n) for w, n in
+                       (("min", d), ("max", d), ("centre", d), ("velocity", d), ("pivot", d), ("rotate", rot),
+                        ("angular_velocity", rot), ("inertia", 1 if d == 2 else 6), ("translate", 3),
+                        ("axis", 3)) if getattr(b, w) is not None]
+            if b.axis is not None and d == 2:
+                raise ValueError(f"body[{k}].axis: only in 3-D (a 2-D body turns about the out-of-plane axis)")
+            checks += [(f"body[{k}].vertices[{j}]", v, 2) for j, v in enumerate(b.vertices or [])]
+            for w, n in (("velocity_table", d + 1), ("angular_velocity_table", rot + 1)):
+                table = getattr(b, w)
+                if table is not None:
+                    if b.motion != "prescribed":
+                        raise ValueError(f"body[{k}].{w}: only with motion = 'prescribed'")
+                    checks += [(f"body[{k}].{w}[{j}]", row, n) for j, row in enumerate(table)]
+                    times = [row[0] for row in table if row]
+                    if any(b2 <= a2 for a2, b2 in zip(times, times[1:])):
+                        raise ValueError(f"body[{k}].{w}: the times (first column) must increase")
         if self.tank is not None:
             for key in ("periodic", "lid_velocity"):
                 if getattr(self.tank, key) is not None:
@@ -451,7 +551,8 @@ class Case(Section):
                 checks.append((f"probe[{k}].position", pr.position, d - 1))
         for key, value, n in checks:
             if value is None or len(value) != n:
-                raise ValueError(f"{key} = {value}: needs {n} numbers for dim = {d}")
+                what = f"{n} numbers for dim = {d}" if "table" not in key else f"{n} numbers (t and the components)"
+                raise ValueError(f"{key} = {value}: needs {what}")
         return self
 
     @property

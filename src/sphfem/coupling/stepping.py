@@ -31,14 +31,27 @@ class Coupling:
         self._x = np.zeros((nb, 3))
         self._f = np.zeros((nb, 3))
         self._ident = np.arange(nb, dtype=np.int64)
+        self.f_contact = np.zeros((nb, 3))  # rigid bodies' contact forces on the particles, mean of the last step
+
+    def surface(self, field: str = "x") -> np.ndarray:
+        """The particles' positions (``x``) or velocities (``v``) from the body's nodes (nb, 3)."""
+        a = self.attachment
+        b = self.body
+        out = np.zeros((len(self.pids), 3))
+        interpolate(a.nodes, a.weights, b.mesh.points + b.u if field == "x" else b.v, self._ident, out)
+        return out
+
+    def add_contact(self, forces: np.ndarray) -> None:
+        self.f_contact = forces
 
     def locate(self, row_of_pid: np.ndarray) -> None:
         self.rows = row_of_pid[self.pids]
 
     def forces_to_nodes(self, state) -> None:
-        """body.f_coupling = sum over its boundary particles of N_a * (fluid force on the particle)."""
+        """body.f_coupling = sum over its boundary particles of N_a * (fluid force on the particle, plus the rigid
+        bodies' contact force on it)."""
         r = self.rows
-        self._f[:] = state.mass[r, None] * state.acc[r]
+        self._f[:] = state.mass[r, None] * state.acc[r] + self.f_contact
         a = self.attachment
         spread(a.nodes, a.weights, self._f, self._ident, self.body.f_coupling)
 

@@ -37,6 +37,14 @@ von_mises_max
     largest element-averaged von Mises stress in a solid (Pa).
 reaction
     sum of the support forces at a solid's held nodes (N), columns NAME_x, NAME_y(, NAME_z).
+body_position, body_velocity
+    a rigid body's centre of mass (m) and its velocity (m/s), columns NAME_x, NAME_y(, NAME_z).
+body_rotation
+    a rigid body's turn since the start: 2-D the angle (rad, counter-clockwise, unwrapped), 3-D the rotation
+    vector (axis times angle, rad), columns NAME_x, NAME_y, NAME_z.
+contact_force
+    the contact force of the rigid bodies on a body, an obstacle or a solid, mean over the last step (N, or N/m
+    in 2-D), columns NAME_x, NAME_y(, NAME_z): apart from the fluid's force (kind 'force').
 """
 
 from __future__ import annotations
@@ -54,7 +62,8 @@ AXES = "xyz"
 
 
 FLUID_KINDS = ("pressure", "height", "front", "force", "moment", "kinetic_energy", "mass", "velocity")
-VECTOR_KINDS = ("force", "displacement", "reaction")
+VECTOR_KINDS = ("force", "displacement", "reaction", "body_position", "body_velocity", "contact_force")
+BODY_KINDS = ("body_position", "body_velocity", "body_rotation", "contact_force")
 
 
 def probe_columns(case: Case) -> list[str]:
@@ -64,23 +73,34 @@ def probe_columns(case: Case) -> list[str]:
             columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)]
         elif pr.kind == "velocity":
             columns += [f"{pr.name}_{AXES[a]}" for a in range(case.dim)] + [f"{pr.name}_depth"]
-        elif pr.kind == "moment" and case.dim == 3 and pr.axis is None:
+        elif pr.kind in ("moment", "body_rotation") and case.dim == 3 and pr.axis is None:
             columns += [f"{pr.name}_{AXES[a]}" for a in range(3)]
         else:
             columns.append(pr.name)
     return columns
 
 
-def sample_probes(t: float, case: Case, fluid_values: list, solids) -> list[float]:
+def sample_probes(t: float, case: Case, fluid_values: list, solids, bodies=None) -> list[float]:
     """One row of probes.csv: t, then every probe's value(s) in case order (``fluid_values``: those of
-    :meth:`ProbeSet.sample`)."""
+    :meth:`ProbeSet.sample`; ``bodies``: the :class:`sphfem.rigid.system.BodySystem`)."""
     fluid_values = iter(fluid_values)
     by_name = {b.name: b for b in solids}
+    rigid = {b.name: b for b in bodies.bodies} if bodies is not None else {}
+    dim = case.dim
     row = [t]
     for pr in case.probe:
         if pr.kind in FLUID_KINDS:
             v = next(fluid_values)
             row += v if isinstance(v, list) else [v]
+            continue
+        if pr.kind in BODY_KINDS:
+            if pr.kind == "contact_force":
+                name = pr.body or pr.obstacle or pr.solid
+                row += [float(x) for x in bodies.contact_on[name][:dim]]
+                continue
+            b = rigid[pr.body]
+            value = {"body_position": b.c[:dim], "body_velocity": b.v[:dim], "body_rotation": b.turned()}[pr.kind]
+            row += [float(x) for x in value]
             continue
         body = by_name[pr.solid]
         if pr.kind == "displacement":
@@ -104,6 +124,8 @@ class ProbeSet:
         # boundary-particle body ids: rigid obstacles first, then the FEM bodies (elastic obstacles)
         self.body_index = {o.name: k for k, o in enumerate(case.obstacle)}
         self.solid_index = {b.name: len(case.obstacle) + k for k, b in enumerate(case.solid)}
+        first = len(case.obstacle) + len(case.solid)  # then the rigid bodies
+        self.body_index.update({b.name: first + k for k, b in enumerate(case.body)})
         # vertical sample lines of the height gauges
         height = case.tank.size[-1]
         self._zs = np.arange(0.0, 1.25 * height, 0.25 * self.dx)
@@ -206,7 +228,7 @@ class ProbeSet:
                 near = fl & (above < 2.0 * self.h - 0.5 * self.dx)
                 row.append(float((s.pos[near] @ direction).max() + 0.5 * self.dx) if near.any() else 0.0)
             elif pr.kind in ("force", "moment"):
-                body = self.body_index[pr.obstacle] if pr.obstacle is not None else self.solid_index[pr.solid]
+                body = (self.body_index[pr.obstacle or pr.body] if pr.solid is None else self.solid_index[pr.solid])
                 sel = (s.fluid == 0) & (s.body == body)
                 f = s.mass[sel, None] * s.acc[sel, :]
                 if pr.kind == "force":

@@ -70,11 +70,13 @@ def first_dt(case: Case) -> float:
     return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
 
 
-def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tuple[Particles, Derived]:
+def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=()) -> tuple[Particles, Derived]:
     """Lattices for fluid, tank walls and obstacles, with the hydrostatic initial density.
 
     ``extra``: more boundary particles as (points (n, dim), body id), appended last in that order (the
-    boundary particles of FEM bodies; body ids after the rigid obstacles').
+    boundary particles of FEM bodies and rigid bodies; body ids after the rigid obstacles'). ``cuts``: signed
+    depth functions of points (n, dim) of the shapes the fluid is cut from (at least dx/2 outside: the rigid
+    bodies).
     """
     dim = case.dim
     dx = case.particles.dx
@@ -92,6 +94,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
     fluid_parts, fluid_body, fluid_phase = [], [], []
     for k, b in enumerate(case.fluid):
         pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
+        for depth in cuts:
+            pts = pts[depth(pts) <= -0.5 * dx + 1e-9 * dx]
         if b.level is not None:  # below a surface level in the world: the height against gravity
             pts = pts[pts @ up <= b.level - 0.5 * dx + 1e-9 * dx]
         if terrain is not None:  # a lake: the box above the ground, dx/2 off it along the normal
@@ -194,13 +198,14 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = ()) -> tup
 class FluidSystem:
     """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
 
-    def __init__(self, case: Case, boundaries=(), movers=None):
+    def __init__(self, case: Case, boundaries=(), movers=None, cuts=()):
         """``boundaries``: sets of boundary particles that another system moves, (points (n, dim), body id) each
         (the surfaces of FEM bodies); ``movers(pids)``, given each set's particle ids, returns the objects that move
         them (:class:`sphfem.coupling.stepping.Coupling`): the fluid asks them only to ``locate`` their particles
-        after a sort, to ``move_particles`` onto their body at the start, and (mDBC) for ``ghosts``."""
+        after a sort, to ``move_particles`` onto their body at the start, and (mDBC) for ``ghosts``. ``cuts``: the
+        depth functions of bodies the fluid is cut from (:func:`build_particles`)."""
         self.case = case
-        self.state, self.derived = build_particles(case, list(boundaries))
+        self.state, self.derived = build_particles(case, list(boundaries), cuts)
         first = self.state.n - sum(len(points) for points, _ in boundaries)
         pids = []
         for points, _ in boundaries:
