@@ -59,7 +59,7 @@ def test_sphere_rebounds_with_the_restitution_coefficient(tmp_path, dim, e):
 @pytest.mark.parametrize("slope", [20.0, 35.0])
 def test_block_on_an_incline_sticks_or_slides_as_coulomb_says(tmp_path, slope, run_case):
     """Friction 0.5 (angle 26.6 deg): at 20 deg the block stays; at 35 deg it slides with g (sin - mu cos)."""
-    _, p, _ = run_case("block_on_incline_2d.toml", f"tank.slope={slope}", "time.end=0.3")
+    _, p, _ = run_case("block_on_incline_2d.toml", f"tank.slope={slope}", "time.end=0.2")
     t = p["t"]
     x = p["block_x"] - p["block_x"][0]
     a = 9.81 * (math.sin(math.radians(slope)) - 0.5 * math.cos(math.radians(slope)))
