@@ -32,7 +32,7 @@ def check_run_folder(out):
     files = [d.get("file") for d in pvd.iter("DataSet")]
     assert files and all((out / "vtk" / f).exists() for f in files)
     expect = {"fluid": {"velocity", "density", "pressure"}, "boundary": {"pressure", "fluid_force"},
-              "solid": {"displacement", "velocity"}}
+              "solid": {"displacement", "velocity"}, "body": {"velocity", "orientation", "angular_velocity"}}
     for f in files[-3:]:
         mesh = meshio.read(out / "vtk" / f)
         assert expect[f.split("_")[0]] <= set(mesh.point_data)

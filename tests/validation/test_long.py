@@ -151,3 +151,12 @@ def test_terrain_lake_at_rest():
     assert m["vmax_over_sqrt_gH_end"] < 0.01
     for name in ("p_deep", "p_mid", "p_bump"):
         assert abs(m[f"{name}_rel_err"]) < 0.02
+
+
+def test_floating_box():
+    """Issue 13: the draft within 2 % of Archimedes', the heave period within 5 % of the hydrostatic one
+    2 pi sqrt(d / g). Measured: draft -0.4 %, period +8 to +13 % (the added mass) -- this test fails."""
+    run_script("validation/floating_box.py")
+    m = metrics("floating_box")
+    assert abs(m["draft_rel_err"]) < 0.02
+    assert abs(m["period_rel_err"]) < 0.05
