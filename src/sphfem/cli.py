@@ -193,6 +193,16 @@ def cmd_check(args) -> int:
             step += f", ~{math.ceil(dts[0] / body.dt_next)} sub-steps per fluid step"
         lines.append(f"solid       {spec.name}: {len(body.mesh.points)} nodes, {len(body.mesh.cells)} {spec.element} "
                      f"elements, {step}")
+    if case.body:
+        from .rigid.system import BodySystem
+
+        system = BodySystem(case, dts[0] if case.fluid else None)  # the case's checks made its contact laws
+        for b in system.bodies:
+            mass = "kinematic" if b.kinematic else f"mass {b.mass:.4g} kg{'/m' if case.dim == 2 else ''}"
+            lines.append(f"body        {b.name}: {b.spec.shape}, {b.motion}, {mass}, {len(b.local)} particles, "
+                         f"{len(b.contact_local)} contact points")
+        if not case.fluid:
+            dts.append(system.dt_free(case.output.probe_interval))
     lines.append(f"memory      ~{need / GiB:.2g} GiB")
     if dts:
         dt = min(dts)

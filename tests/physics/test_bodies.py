@@ -235,3 +235,12 @@ def test_shipped_boulder_case_reports_contact_apart_from_fluid_force(run_case):
     assert {"C_obstacle_x", "F_obstacle_x", "boulder2_x"} <= set(p)
     assert len(sim.bodies.bodies) == 3
     assert CASES.joinpath("debris_boulders_elastic_3d.toml").is_file()
+
+
+def test_check_lists_the_bodies():
+    from tests.cli.test_run import sphfem
+
+    res = sphfem("check", str(CASES / "block_on_incline_2d.toml"))
+    assert res.returncode == 0, res.stderr
+    assert "body        block: box, free, mass 13.5 kg/m" in res.stdout
+    assert "first dt" in res.stdout

@@ -160,3 +160,12 @@ def test_floating_box():
     m = metrics("floating_box")
     assert abs(m["draft_rel_err"]) < 0.02
     assert abs(m["period_rel_err"]) < 0.05
+
+
+def test_settling_disc():
+    """Issue 13 (the 2-D analogue of Stokes' sphere with the wall correction): a disc settling between two walls
+    at Re < 1 reaches Faxen's terminal speed within 5 %."""
+    run_script("validation/settling_disc.py")
+    m = metrics("settling_disc")
+    assert m["reynolds"] < 1.0
+    assert abs(m["speed_rel_err"]) < 0.05
