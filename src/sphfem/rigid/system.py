@@ -255,7 +255,7 @@ class BodySystem:
                     o = self.bodies[t.body]
                     forces[t.body] -= total
                     torques[t.body] -= np.cross(at - o.c, f).sum(axis=0)
-                    self.contact_on[o.name] -= total / 1.0
+                    self.contact_on[o.name] -= total
                 else:
                     self.contact_on[t.name] -= total
                 self.contact_on[b.name] += total
