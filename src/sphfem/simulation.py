@@ -331,7 +331,7 @@ class Simulation:
         self.probe_rows = [[float(v) for v in row] for row in loop["probe_rows"]]
         files = loop["pvd_files"].split("\n") if loop["pvd_files"] else []
         self.pvd_entries = [(float(t), int(p), f) for t, p, f in zip(loop["pvd_times"], loop["pvd_parts"], files)]
-        self.timing = {k: float(v) for k, v in loop["timing"].items()}
+        self.timing.update({k: float(v) for k, v in loop["timing"].items()})  # (a checkpoint may predate a key)
         self.wall_before = loop["wall_s"]
         self.resumed_from = {"t": self.t, "step": self.steps}
 
