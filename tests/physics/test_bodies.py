@@ -244,3 +244,28 @@ def test_check_lists_the_bodies():
     assert res.returncode == 0, res.stderr
     assert "body        block: box, free, mass 13.5 kg/m" in res.stdout
     assert "first dt" in res.stdout
+
+
+def test_body_strikes_an_elastic_solid(tmp_path):
+    """A disc thrown at a clamped FEM block (zero gravity; a drop of fluid far away makes it a fluid case): the
+    contact reaches the solid's nodes (it deflects), and the impulse the solid takes is the momentum the disc
+    lost (within 3 %)."""
+    data = {"dim": 2, "particles": {"dx": 0.01}, "tank": {"size": [1.0, 0.6]},
+            "fluid": [{"min": [0.0, 0.0], "max": [0.1, 0.05]}],
+            "physics": {"gravity": [0.0, 0.0], "c0": 10.0}, "time": {"end": 0.2},
+            "output": {"vtk": False, "probe_interval": 1e-4},
+            "solid": [{"name": "plate", "element": "t3", "E": 1e9, "nu": 0.3, "density": 1000.0,
+                       "mesh": {"kind": "rectangle", "min": [0.6, 0.0], "max": [0.65, 0.4], "divisions": [3, 20]},
+                       "fix": [{"min": [0.6, 0.0], "max": [0.65, 0.0]}]}],
+            "body": [{"name": "b", "shape": "sphere", "min": [0.3, 0.25], "max": [0.4, 0.35], "density": 2650.0,
+                      "velocity": [2.0, 0.0]}],
+            "contact": [{"materials": ["rock", "wall"], "restitution": 0.5, "friction": 0.0, "duration": 0.002}],
+            "probe": [{"name": "on_plate", "kind": "contact_force", "solid": "plate"},
+                      {"name": "v", "kind": "body_velocity", "body": "b"},
+                      {"name": "top", "kind": "displacement", "solid": "plate", "position": [0.6, 0.4]}]}
+    _, p, sim = run(data, tmp_path)
+    mass = sim.bodies.bodies[0].mass
+    assert p["v_x"][-1] < 0.0  # it bounced
+    assert np.max(np.abs(p["top_x"])) > 1e-5  # the plate felt it
+    impulse = np.trapezoid(p["on_plate_x"], p["t"])
+    assert impulse == pytest.approx(mass * (2.0 - p["v_x"][-1]), rel=0.03)
