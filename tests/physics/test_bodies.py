@@ -269,3 +269,20 @@ def test_body_strikes_an_elastic_solid(tmp_path):
     assert np.max(np.abs(p["top_x"])) > 1e-5  # the plate felt it
     impulse = np.trapezoid(p["on_plate_x"], p["t"])
     assert impulse == pytest.approx(mass * (2.0 - p["v_x"][-1]), rel=0.03)
+
+
+def test_stl_and_polygon_bodies_have_the_mass_properties_of_their_box(tmp_path):
+    """An STL box and a polygon rectangle give the box's mass, centre and inertia, and the same particles."""
+    from tests.physics.test_shapes import write_box_stl
+
+    stl = write_box_stl(tmp_path / "brick.stl", [200.0, 100.0, 50.0], [0.0, 0.0, 0.0])
+    box3 = {"shape": "box", "min": [0.4, 0.45, 0.1], "max": [0.6, 0.55, 0.15], "density": 2000.0}
+    stl3 = {"shape": "stl", "path": str(stl), "scale": 0.001, "translate": [0.5, 0.5, 0.125], "density": 2000.0}
+    box2 = {"shape": "box", "min": [0.4, 0.1], "max": [0.6, 0.15], "density": 2000.0}
+    poly2 = {"shape": "polygon", "vertices": [[0.4, 0.1], [0.6, 0.1], [0.6, 0.15], [0.4, 0.15]], "density": 2000.0}
+    for dim, a, b in ((3, box3, stl3), (2, box2, poly2)):
+        ba, bb = (Simulation(load_case(dry_case(x, dim=dim))).bodies.bodies[0] for x in (a, b))
+        assert bb.mass == pytest.approx(ba.mass, rel=1e-9)
+        np.testing.assert_allclose(bb.c, ba.c, atol=1e-12)
+        np.testing.assert_allclose(bb.inertia_local, ba.inertia_local, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(np.sort(bb.local, axis=0), np.sort(ba.local, axis=0), atol=1e-9)
