@@ -159,15 +159,20 @@ def _resolve_paths(data: dict, base: Path) -> None:
                 o["path"] = str((base / o["path"]).resolve())
 
 
+def _own_keys(where: str, what: str, item, only: dict[str, str]) -> None:
+    """Keys that belong to another shape (``only``: key -> its shape; ``scale``: STL) are errors."""
+    for key, shape in only.items():
+        if getattr(item, key) is not None and item.shape != shape:
+            raise CaseError(f"{where}.{key}: only with shape = {shape!r} (this {what} is {item.shape!r})")
+    if item.scale != 1.0 and item.shape != "stl":
+        raise CaseError(f"{where}.scale = {item.scale}: only with shape = 'stl' (this {what} is {item.shape!r})")
+
+
 def _obstacle_shapes(case: Case, tol: float) -> None:
     """Keys that belong to other shapes are errors; a polygon's or STL surface's bounding box becomes min / max."""
     only = {"vertices": "polygon", "path": "stl", "rotate": "stl", "translate": "stl"}
     for k, o in enumerate(case.obstacle):
-        for key, shape in only.items():
-            if getattr(o, key) is not None and o.shape != shape:
-                raise CaseError(f"obstacle[{k}].{key}: only with shape = {shape!r} (this obstacle is {o.shape!r})")
-        if o.scale != 1.0 and o.shape != "stl":
-            raise CaseError(f"obstacle[{k}].scale = {o.scale}: only with shape = 'stl' (this obstacle is {o.shape!r})")
+        _own_keys(f"obstacle[{k}]", "obstacle", o, only)
         if o.shape not in ("polygon", "stl"):
             continue
         if o.shape == "polygon":
@@ -195,11 +200,7 @@ def _check_bodies(case: Case, tol: float) -> None:
     size = case.tank.size
     dx = case.particles.dx
     for k, b in enumerate(case.body):
-        for key, shape in only.items():
-            if getattr(b, key) is not None and b.shape != shape:
-                raise CaseError(f"body[{k}].{key}: only with shape = {shape!r} (this body is {b.shape!r})")
-        if b.scale != 1.0 and b.shape != "stl":
-            raise CaseError(f"body[{k}].scale = {b.scale}: only with shape = 'stl' (this body is {b.shape!r})")
+        _own_keys(f"body[{k}]", "body", b, only)
         if b.shape in ("polygon", "stl"):
             try:
                 lo, hi = obstacle_bounds(as_obstacle(b))

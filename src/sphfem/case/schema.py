@@ -155,7 +155,8 @@ class Obstacle(Section):
     approach: str | None = _f(None, APPROACH_HELP)
 
 
-BODY_DOFS = ("x", "y", "z", "rx", "ry", "rz")
+SHAPE_KEYS = {"box": ["min", "max"], "cylinder": ["min", "max"], "sphere": ["min", "max"], "polygon": ["vertices"],
+              "stl": ["path"]}  # the keys each obstacle or body shape needs
 
 
 class Body(Section):
@@ -178,8 +179,8 @@ class Body(Section):
                             "kg", gt=0.0)
     centre: list[float] | None = _f(None, "centre of mass at the start; default the shape's centroid", "m")
     inertia: list[float] | None = _f(
-        None, "inertia about the centre of mass at the start: 2-D [Izz] (per metre), 3-D [Ixx, Iyy, Izz, Ixy, Ixz, "
-        "Iyz]; default that of the uniform shape", "kg m^2")
+        None, "inertia about the centre of mass, in the case's axes before `rotate`: 2-D [Izz] (per metre), 3-D "
+        "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]; default that of the uniform shape", "kg m^2")
     velocity: list[float] | None = _f(None, "initial velocity of the centre of mass", "m/s")
     angular_velocity: list[float] | None = _f(None, "initial angular velocity: 2-D [wz], 3-D [wx, wy, wz]", "rad/s")
     motion: Literal["free", "pinned", "prescribed"] = _f(
@@ -209,9 +210,9 @@ class Contact(Section):
         None, "normal spring of the linear spring-dashpot law per contact point (2-D: per metre of thickness); "
         "default from `duration`", "N/m", gt=0.0)
     duration: float | None = _f(
-        None, "duration of a one-point impact of the lightest body of the pair, which sets the stiffness "
-        "(k = m (pi^2 + ln^2 e) / duration^2); default 40 first fluid steps (a case without fluid needs one of the "
-        "two)", "s", gt=0.0)
+        None, "duration of a one-point impact, which sets the stiffness of each body against each thing it meets "
+        "(k = m (pi^2 + ln^2 e) / duration^2, m the pair's reduced mass); default 40 first fluid steps (a case "
+        "without fluid needs one of the two)", "s", gt=0.0)
 
 
 class Physics(Section):
@@ -436,9 +437,7 @@ class Case(Section):
                 raise ValueError(f"{section}: missing section (needed with [[fluid]] and [[body]])")
         checks = [("tank.size", self.tank.size, d)] if self.tank is not None else []
         for k, b in enumerate(self.body):
-            need = {"box": ["min", "max"], "cylinder": ["min", "max"], "sphere": ["min", "max"],
-                    "polygon": ["vertices"], "stl": ["path"]}[b.shape]
-            need += {"free": [], "pinned": ["pivot"], "prescribed": ["velocity_table"]}[b.motion]
+            need = SHAPE_KEYS[b.shape] + {"free": [], "pinned": ["pivot"], "prescribed": ["velocity_table"]}[b.motion]
             for w in need:
                 if getattr(b, w) is None:
                     raise ValueError(f"body[{k}].{w}: missing key (needed with shape = {b.shape!r}, motion = {b.motion!r})")
@@ -511,8 +510,7 @@ class Case(Section):
             if src.velocity is not None:
                 checks.append((f"source[{k}].velocity", src.velocity, d))
         for k, o in enumerate(self.obstacle):
-            need = {"box": ["min", "max"], "cylinder": ["min", "max"], "polygon": ["vertices"], "stl": ["path"]}[o.shape]
-            for w in need:
+            for w in SHAPE_KEYS[o.shape]:
                 if getattr(o, w) is None:
                     raise ValueError(f"obstacle[{k}].{w}: missing key (needed with shape = {o.shape!r})")
             if o.shape in ("polygon", "stl") and d != (2 if o.shape == "polygon" else 3):
