@@ -103,8 +103,7 @@ class Simulation:
         n_obst = len(case.obstacle)
         boundaries = [(a.points, n_obst + k) for k, a in enumerate(attachments)]
         boundaries += [(b.world(b.local)[:, : case.dim], n_obst + len(self.solids) + k) for k, b in enumerate(bodies)]
-        cuts = [lambda pts, b=b: b.shape.depth(b.to_local(np.column_stack([pts, np.zeros((len(pts), 3 - case.dim))])))
-                for b in bodies]
+        cuts = [b.depth for b in bodies]
         dx = case.particles.dx if case.particles is not None else 0.0
 
         def couple(pids):

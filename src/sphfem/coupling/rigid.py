@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..rigid.body import RigidBody
-from ..rigid.contact import depth_and_normal
 
 
 class RigidCoupling:
@@ -24,11 +23,8 @@ class RigidCoupling:
         self.rows = np.zeros(len(pids), dtype=np.int64)
         # ghost nodes (modified DBC) in the body's frame: each particle mirrored through the nearest point of the
         # surface, along the shape's normal (exact for planes, circles, spheres, cylinders)
-        sh = body.shape
-        loc = np.zeros((len(body.local), 3))
-        loc[:, : body.dim] = body.local
-        depth, normal = depth_and_normal(lambda p: sh.depth(p[:, : body.dim]), loc, body.dim, 1e-4 * dx)
-        self.ghost_local = (loc + 2.0 * depth[:, None] * normal)[:, : body.dim]
+        depth, normal = body.shape.depth_normal(body.local, 1e-4 * dx)
+        self.ghost_local = body.local + 2.0 * depth[:, None] * normal[:, : body.dim]
 
     def locate(self, row_of_pid: np.ndarray) -> None:
         self.rows = row_of_pid[self.pids]

@@ -198,6 +198,17 @@ class RigidBody:
         """Body-frame coordinates (n, dim) of world points (n, 3)."""
         return ((pts - self.c) @ self.rotation)[:, : self.dim]
 
+    def depth(self, pts: np.ndarray) -> np.ndarray:
+        """Signed depth in the body, in its current pose, of world points (n, dim or 3)."""
+        p = np.zeros((pts.shape[0], 3))
+        p[:, : pts.shape[1]] = pts
+        return self.shape.depth(self.to_local(p))
+
+    def depth_normal(self, pts: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Signed depth of world points (n, 3) in the body in its current pose, and its outward normals (n, 3)."""
+        depth, normal = self.shape.depth_normal(self.to_local(pts), eps)
+        return depth, normal @ self.rotation.T
+
     def point_velocity(self, pts: np.ndarray) -> np.ndarray:
         return self.v + np.cross(self.omega, pts - self.c)
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..geometry.lattice import axis_points, grid_points
 from ..geometry.shapes import obstacle_depth, rotation, stl_mesh
+from .contact import depth_and_normal
 
 
 @dataclass(slots=True)
@@ -38,6 +39,13 @@ class BodyShape:
         if self.kind == "sphere":
             return self.radius - np.linalg.norm(local[:, : self.dim], axis=1)
         return obstacle_depth(self.spec, pts)
+
+    def depth_normal(self, local: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Signed depth and outward unit normals (n, 3) of points in the body's frame (n, dim)
+        (:func:`sphfem.rigid.contact.depth_and_normal`, difference step ``eps``)."""
+        loc = np.zeros((local.shape[0], 3))
+        loc[:, : self.dim] = local[:, : self.dim]
+        return depth_and_normal(lambda p: self.depth(p[:, : self.dim]), loc, self.dim, eps)
 
 
 def as_obstacle(b) -> SimpleNamespace:

@@ -78,8 +78,9 @@ class BodySystem:
         self.fem = list(fem_surfaces)
         self.fem_laws = [[None if b.kinematic else self._law(b.spec.material, WALL, b.mass) for b in self.bodies]
                          for _ in self.fem]
-        self.fem_history = [np.zeros((len(s[1]()), len(self.bodies), 3)) for s in self.fem]
-        self.fem_force = [np.zeros((len(s[1]()), 3)) for s in self.fem]  # handed to the solids for the next step
+        counts = [len(s[1]()) for s in self.fem]  # boundary particles of each solid
+        self.fem_history = [np.zeros((n, len(self.bodies), 3)) for n in counts]
+        self.fem_force = [np.zeros((n, 3)) for n in counts]  # handed to the solids for the next step
 
     # -- set-up ------------------------------------------------------------------------------------
     def _law(self, a: str, b: str, m: float) -> ContactLaw:
@@ -152,11 +153,7 @@ class BodySystem:
             law = self._law(body.spec.material, other.spec.material, m)
 
             def dn(pts, other=other):
-                sh = other.shape
-                loc = np.zeros((len(pts), 3))
-                loc[:, :dim] = other.to_local(pts)
-                depth, normal = depth_and_normal(lambda p: sh.depth(p[:, :dim]), loc, dim, 1e-4 * self.dx)
-                return depth, normal @ other.rotation.T
+                return other.depth_normal(pts, 1e-4 * self.dx)
 
             def near(c, r, other=other):
                 return float(np.linalg.norm(c - other.c)) < r + other.shape.radius
@@ -204,8 +201,8 @@ class BodySystem:
         h = dt / n
         for name in self.contact_on:
             self.contact_on[name] = np.zeros(3)
-        fem_impulse = [np.zeros((len(s[1]()), 3)) for s in self.fem]
         fem_points = [(s[1](), s[2]()) for s in self.fem]
+        fem_impulse = [np.zeros((len(pts), 3)) for pts, _ in fem_points]
         for b in self.bodies:
             b.f_contact = np.zeros(3)
             b.t_contact = np.zeros(3)
@@ -269,11 +266,7 @@ class BodySystem:
                 if not near.any():
                     hist[:] = 0.0
                     continue
-                sh = b.shape
-                loc = np.zeros((int(near.sum()), 3))
-                loc[:, : self.dim] = b.to_local(pts[near])
-                depth, normal = depth_and_normal(lambda p: sh.depth(p[:, : self.dim]), loc, self.dim, 1e-4 * self.dx)
-                normal = normal @ b.rotation.T  # out of the body, towards the solid's particle
+                depth, normal = b.depth_normal(pts[near], 1e-4 * self.dx)  # normal: towards the solid's particle
                 delta = depth + 0.5 * self.dx
                 hk = np.ascontiguousarray(hist[near])
                 vrel = vel[near] - b.point_velocity(pts[near])
