@@ -1,7 +1,12 @@
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+# the GPU backend's tests run its kernels on numba's CUDA simulator (set before numba.cuda is first imported);
+# the tests marked gpu run the real device in a subprocess of their own
+os.environ.setdefault("NUMBA_ENABLE_CUDASIM", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"

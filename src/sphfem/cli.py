@@ -101,11 +101,17 @@ def _run(sim, out: Path, quiet: bool) -> int:
     return 0
 
 
-def cmd_run(args) -> int:
-    case = _load(args.case, args.set)
-    out = _out_dir(args.out, args.case)
-    from .simulation import Simulation
+def _with_device(args) -> list[str]:
+    """The --set overrides, with --device as compute.device."""
+    return args.set + ([f'compute.device="{args.device}"'] if args.device else [])
 
+
+def cmd_run(args) -> int:
+    case = _load(args.case, _with_device(args))
+    out = _out_dir(args.out, args.case)
+    from .simulation import Simulation, check_device
+
+    check_device(case)  # before the folder is made
     if args.resume:
         if args.overwrite:
             return _err("--resume and --overwrite: choose one")
@@ -124,7 +130,7 @@ def cmd_resume(args) -> int:
     from .simulation import Simulation
 
     out = Path(args.run_dir)
-    sim = Simulation.resume(out, overrides=args.set)
+    sim = Simulation.resume(out, overrides=_with_device(args))
     if sim.t >= sim.case.time.end * (1 - 1e-12):
         print(f"sphfem: {out} already reached time.end = {sim.case.time.end:g} s; extend it with "
               f"--set time.end=...", file=sys.stderr)
@@ -165,6 +171,11 @@ def cmd_check(args) -> int:
         lines.append(f"c0          {d.c0:.6g} m/s")
         lines.append(f"scheme      {ph.resolved_scheme}, shifting {'on' if ph.resolved_shifting else 'off'}, "
                      f"walls {ph.wall_pressure}")
+        if case.compute.device == "cuda":
+            from .sph.gpu import unavailable
+
+            problem = unavailable()
+            lines.append(f"device      cuda ({'available' if problem is None else 'not here: ' + problem})")
         if case.tank.slope:
             g = case.gravity
             lines.append(f"slope       {case.tank.slope:g} degrees: gravity in the channel frame "
@@ -305,12 +316,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     r.add_argument("--overwrite", action="store_true", help="replace the results a folder holds")
+    r.add_argument("--device", choices=("cpu", "cuda"), help="where the fluid steps (compute.device)")
     r.set_defaults(func=cmd_run)
     rs = sub.add_parser("resume", help="continue a stopped run from its newest checkpoint")
     rs.add_argument("run_dir", help="the run folder (holds checkpoint.h5)")
     rs.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="change time.end, time.max_steps or output.*, e.g. time.end=5 to extend the run")
     rs.add_argument("--quiet", action="store_true", help="no progress bar")
+    rs.add_argument("--device", choices=("cpu", "cuda"), help="where the fluid steps from here (compute.device)")
     rs.set_defaults(func=cmd_resume)
     c = sub.add_parser("check", help="validate a case and print its size, h, c0, first dt and a run-time estimate")
     c.add_argument("case", nargs="?", help="case file (TOML; the demo without it)")

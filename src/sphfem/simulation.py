@@ -63,7 +63,7 @@ def _git_hash() -> str:
 
 
 # what a resumed run may change: its length, its guards and its output (the physics stays that of the checkpoint)
-RESUMABLE = ("title", "time.end", "time.max_steps", "time.dt_collapse", "time.max_removed", "output")
+RESUMABLE = ("title", "time.end", "time.max_steps", "time.dt_collapse", "time.max_removed", "output", "compute")
 
 
 def case_changes(old, new, key: str = "") -> list[tuple[str, object, object]]:
@@ -90,6 +90,7 @@ class Simulation:
         self.case = case
         self.out_dir = Path(out_dir) if out_dir is not None else None
         t0 = time.perf_counter()
+        check_device(case)
         check_memory(case)
         base = Path(case_dir) if case_dir is not None else None
         fluid_dt = first_dt(case) if case.fluid else None
@@ -354,8 +355,8 @@ class Simulation:
         if changes:
             key, old, new = changes[0]
             raise CaseError(f"{key} = {new!r}: the checkpoint in {run_dir} was run with {old!r}; a resumed run may "
-                            "change only time.end, time.max_steps, time.dt_collapse, time.max_removed, title and "
-                            "output.* (start a new run in another folder to change the physics)")
+                            "change only time.end, time.max_steps, time.dt_collapse, time.max_removed, title, "
+                            "output.* and compute.* (start a new run in another folder to change the physics)")
         sim = cls(case, run_dir, meta["case_dir"] or None)
         sim.restore(tree)
         return sim
@@ -431,6 +432,7 @@ class Simulation:
             "numba": nb.__version__,
             "threads": nb.get_num_threads(),
             "threading_layer": _threading_layer(),
+            "device": self.case.compute.device if self.case.compute.device == "cpu" else _gpu_name(),
         })
         return out
 
@@ -570,6 +572,27 @@ class Simulation:
 def _output_failed(exc: OSError, out: Path | None) -> str:
     """The run's status when a write fails: the system's reason and the file (or the run folder)."""
     return f"output failed: {exc.strerror or exc} ({getattr(exc, 'filename', None) or out})"
+
+
+def check_device(case: Case) -> None:
+    """Refuse compute.device = 'cuda' (one line) where no GPU, driver or numba-cuda is there, and for a case without
+    fluid (the GPU backend steps the fluid)."""
+    if case.compute.device == "cpu":
+        return
+    if not case.fluid:
+        raise CaseError("compute.device = 'cuda': the case has no [[fluid]]; the GPU backend steps the fluid "
+                        "(use 'cpu')")
+    from .sph.gpu import unavailable
+
+    problem = unavailable()
+    if problem is not None:
+        raise CaseError(f"compute.device = 'cuda': {problem}; use 'cpu' or run on a machine with an NVIDIA GPU")
+
+
+def _gpu_name() -> str:
+    from .sph.gpu import device_name
+
+    return device_name()
 
 
 def _threading_layer() -> str:

@@ -306,6 +306,12 @@ class Output(Section):
         "Ctrl-C / SIGTERM and at the end; 0: only those", "s", ge=0.0)
 
 
+class Compute(Section):
+    device: Literal["cpu", "cuda"] = _f(
+        "cpu", "where the fluid steps: 'cpu' (numba, all cores) or 'cuda' (an NVIDIA GPU through numba-cuda; "
+        "the particles stay on the GPU between outputs)")
+
+
 class MeshSpec(Section):
     kind: Literal["rectangle", "box", "polygon", "file"] = _f(
         ..., "'rectangle' (2-D) and 'box' (3-D): structured; 'polygon': Delaunay (2-D); 'file': any mesh meshio reads")
@@ -418,6 +424,7 @@ class Case(Section):
     physics: Physics = Field(default_factory=Physics)
     time: Time
     output: Output = Field(default_factory=Output)
+    compute: Compute = Field(default_factory=Compute, description="the hardware a run uses")
     solid: list[Solid] = Field(default_factory=list, description="deformable FEM bodies ([[solid]] tables); "
                                "in a fluid case each is an elastic obstacle coupled to the fluid")
     body: list[Body] = Field(default_factory=list, description="rigid bodies ([[body]] tables): boulders, logs, "

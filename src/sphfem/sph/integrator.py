@@ -40,7 +40,17 @@ def _finite(x: float) -> bool:
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, rho_lo, rho_hi,
                flag, shift, shift_coef, shift_max, surf, surface_floor):
-    """First half kick, drift, density half kick and equation of state.
+    """First half kick, drift, density half kick and equation of state of every particle (the CPU driver of
+    :func:`particle_kick_drift`; the CUDA driver is :mod:`sphfem.sph.gpu`)."""
+    for i in nb.prange(pos.shape[0]):
+        particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
+                            rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
+
+
+@nb.njit(cache=True, inline="always")
+def particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
+                        rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
+    """First half kick, drift, density half kick and equation of state of particle ``i``.
 
     The drift adds the particle shift dr = shift_coef * shift[i] (:mod:`sphfem.sph.terms`; shift_coef = -A h U dt),
     its length capped at ``shift_max`` (0 switches shifting off). With ``surface_floor``, free-surface and spray
@@ -53,73 +63,80 @@ def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gam
     (NaN or infinite position or density) makes the caller stop the run.
     """
     half = 0.5 * dt
-    for i in nb.prange(pos.shape[0]):
-        rho[i] += half * drho[i]
-        r0 = rho0[phase[i]]
-        floor = surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY)
-        if floor and rho[i] < r0:
-            rho[i] = r0
-        r = rho[i] + half * drho[i]
-        if floor and r < r0:
+    rho[i] += half * drho[i]
+    r0 = rho0[phase[i]]
+    floor = surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY)
+    if floor and rho[i] < r0:
+        rho[i] = r0
+    r = rho[i] + half * drho[i]
+    if floor and r < r0:
+        r = r0
+    if fluid[i] == 1:
+        f = KEEP
+        sc = 0.0
+        if shift_max > 0.0:
+            sx, sy, sz = shift[i, 0], shift[i, 1], shift[i, 2]
+            sn = abs(shift_coef) * math.sqrt(sx * sx + sy * sy + sz * sz)
+            sc = shift_coef if sn <= shift_max else shift_coef * shift_max / sn
+        for d in range(3):
+            vel[i, d] += half * acc[i, d]
+            x = pos[i, d] + dt * vel[i, d] + sc * shift[i, d]
+            if periodic[d] == 1:  # back into [lo, hi): the domain is one period
+                x -= (hi[d] - lo[d]) * math.floor((x - lo[d]) / (hi[d] - lo[d]))
+            pos[i, d] = x
+            if not (x >= lo[d] and x <= hi[d]):
+                f = OUT_OF_DOMAIN
+        # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True
+        if not (_finite(pos[i, 0]) and _finite(pos[i, 1]) and _finite(pos[i, 2]) and _finite(r)):
+            f = NON_FINITE
+        elif f == KEEP and not (r >= rho_lo * r0 and r <= rho_hi * r0):
+            f = BAD_DENSITY
+        flag[i] = f
+    else:
+        if r < r0:
             r = r0
-        if fluid[i] == 1:
-            f = KEEP
-            sc = 0.0
-            if shift_max > 0.0:
-                sx, sy, sz = shift[i, 0], shift[i, 1], shift[i, 2]
-                sn = abs(shift_coef) * math.sqrt(sx * sx + sy * sy + sz * sz)
-                sc = shift_coef if sn <= shift_max else shift_coef * shift_max / sn
-            for d in range(3):
-                vel[i, d] += half * acc[i, d]
-                x = pos[i, d] + dt * vel[i, d] + sc * shift[i, d]
-                if periodic[d] == 1:  # back into [lo, hi): the domain is one period
-                    x -= (hi[d] - lo[d]) * np.floor((x - lo[d]) / (hi[d] - lo[d]))
-                pos[i, d] = x
-                if not (x >= lo[d] and x <= hi[d]):
-                    f = OUT_OF_DOMAIN
-            # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True
-            if not (_finite(pos[i, 0]) and _finite(pos[i, 1]) and _finite(pos[i, 2]) and _finite(r)):
-                f = NON_FINITE
-            elif f == KEEP and not (r >= rho_lo * r0 and r <= rho_hi * r0):
-                f = BAD_DENSITY
-            flag[i] = f
-        else:
-            if r < r0:
-                r = r0
-            flag[i] = KEEP
-        p[i] = pressure(eid, r, r0, c0, gamma)
+        flag[i] = KEEP
+    p[i] = pressure(eid, r, r0, c0, gamma)
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kick(vel, acc, rho, drho, fluid, phase, dt, rho0, n_chunks, vmax2, amax2):
-    """Second half kick of velocity and density; per-chunk maxima of |v|^2 and |a|^2 over fluid particles (for the next time step).
+    """Second half kick of velocity and density (the CPU driver of :func:`particle_kick`); per-chunk maxima of
+    |v|^2 and |a|^2 over fluid particles (for the next time step).
 
     A NaN in any velocity or acceleration propagates into the maxima, which the caller checks.
     """
-    half = 0.5 * dt
     n = vel.shape[0]
     size = (n + n_chunks - 1) // n_chunks
     for c in nb.prange(n_chunks):
         vm = 0.0
         am = 0.0
         for i in range(c * size, min(n, (c + 1) * size)):
-            r = rho[i] + half * drho[i]
-            if fluid[i] == 0 and r < rho0[phase[i]]:
-                r = rho0[phase[i]]
-            rho[i] = r
-            if fluid[i] == 1:
-                a2 = 0.0
-                v2 = 0.0
-                for d in range(3):
-                    vel[i, d] += half * acc[i, d]
-                    a2 += acc[i, d] * acc[i, d]
-                    v2 += vel[i, d] * vel[i, d]
-                if not (v2 <= vm):
-                    vm = v2
-                if not (a2 <= am):
-                    am = a2
+            v2, a2 = particle_kick(i, vel, acc, rho, drho, fluid, phase, dt, rho0)
+            if not (v2 <= vm):
+                vm = v2
+            if not (a2 <= am):
+                am = a2
         vmax2[c] = vm
         amax2[c] = am
+
+
+@nb.njit(cache=True, inline="always")
+def particle_kick(i, vel, acc, rho, drho, fluid, phase, dt, rho0):
+    """Second half kick of particle ``i``; returns its |v|^2 and |a|^2 (0 for boundary particles)."""
+    half = 0.5 * dt
+    r = rho[i] + half * drho[i]
+    if fluid[i] == 0 and r < rho0[phase[i]]:
+        r = rho0[phase[i]]
+    rho[i] = r
+    a2 = 0.0
+    v2 = 0.0
+    if fluid[i] == 1:
+        for d in range(3):
+            vel[i, d] += half * acc[i, d]
+            a2 += acc[i, d] * acc[i, d]
+            v2 += vel[i, d] * vel[i, d]
+    return v2, a2
 
 
 def stable_dt(h: float, c0: float, vmax: float, amax: float, cfl: float, nu: float) -> float:

@@ -205,6 +205,7 @@ class FluidSystem:
         after a sort, to ``move_particles`` onto their body at the start, and (mDBC) for ``ghosts``. ``cuts``: the
         depth functions of bodies the fluid is cut from (:func:`build_particles`)."""
         self.case = case
+        self._gpu = None  # the particles on the GPU (compute.device = 'cuda'), after the first rates
         self.state, self.derived = build_particles(case, list(boundaries), cuts)
         first = self.state.n - sum(len(points) for points, _ in boundaries)
         pids = []
@@ -281,6 +282,29 @@ class FluidSystem:
         vmax, amax = self._maxima_after_kick(0.0)
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, case.time.cfl, self._nu)
         self.vmax, self.amax = vmax, amax
+        if case.compute.device == "cuda":
+            from .gpu import DeviceFluid
+
+            self._gpu = DeviceFluid(self._grid_args, self._rho0, self._faces, d.domain_lo, self._limit_hi, d.periodic)
+
+    # -- the particle state, wherever it is current -----------------------------------------------------------
+    @property
+    def state(self) -> Particles:
+        """The particles (host arrays). On the GPU backend a read copies the device state to the host first, when
+        the host copy is behind, and lets the next device step upload it again (the reader may change it)."""
+        gpu = self._gpu
+        if gpu is not None:
+            if not gpu.host_current:
+                self._state, self._surf = gpu.download(self.cells.offsets)
+            gpu.device_current = False
+        return self._state
+
+    @state.setter
+    def state(self, value: Particles) -> None:
+        self._state = value
+        if self._gpu is not None:
+            self._gpu.device_current = False
+            self._gpu.host_current = True
 
     # -- the building blocks of a step -------------------------------------------------------------
     def _sort(self) -> None:
@@ -378,6 +402,9 @@ class FluidSystem:
 
     def step(self, dt: float, t_new: float) -> None:
         """Advance one leapfrog step of size dt (ending at ``t_new``); sets ``dt_next``."""
+        if self._gpu is not None:
+            self._step_device(dt, t_new)
+            return
         s = self.state
         d = self.derived
         ph = self.case.physics
@@ -394,6 +421,50 @@ class FluidSystem:
         self._sort()
         self._rates()
         vmax, amax = self._maxima_after_kick(dt)
+        if not (math.isfinite(vmax) and math.isfinite(amax)):
+            raise Unstable(f"non-finite fluid velocity or acceleration at t = {t_new:.6g} s")
+        self.dt_next = stable_dt(d.h, d.c0, vmax, amax, self.case.time.cfl, self._nu)
+        self.vmax, self.amax = vmax, amax
+
+    def _step_device(self, dt: float, t_new: float) -> None:
+        """:meth:`step` on the GPU: the same parts in the same order; removals, sources, the mirror / mDBC wall
+        update, the rheology update and the movers' rows run on the host copy (:mod:`sphfem.sph.gpu`)."""
+        gpu = self._gpu
+        d = self.derived
+        ph = self.case.physics
+        if not gpu.device_current:
+            gpu.upload(self._state, self._surf)
+        gpu.host_current = False
+        coef = -ph.shifting_coefficient * d.h * self.vmax * dt
+        flagged = gpu.kick_drift(dt, self._eos, d.c0, ph.gamma, ph.density_limits[0], ph.density_limits[1], coef,
+                                 SHIFT_MAX * d.h if self.shifting else 0.0, ph.surface_floor)
+        if flagged:
+            flag = gpu.field("flag")
+            self._remove_flagged(flag, t_new)
+        if self.sources:
+            self._run_sources(t_new - dt, t_new)
+        if not gpu.device_current:
+            gpu.upload(self._state, self._surf)
+        gpu.host_current = False
+        gpu.sort()
+        if self.movers:
+            pid = gpu.field("pid")
+            self._row_of_pid[pid] = np.arange(pid.shape[0])
+            for c in self.movers:
+                c.locate(self._row_of_pid)
+        if self.walls is not None:
+            s = self.state
+            self.walls.update(s, self.cells, self.params.kernel, d.h, everywhere=not self._rated)
+            gpu.upload(s, self._surf)
+            gpu.host_current = False
+        gpu.rates(self.params)
+        if self._rheology:
+            s = self.state
+            self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)
+            gpu.upload(s, self._surf)
+            gpu.host_current = False
+        v2, a2 = gpu.kick(dt)
+        vmax, amax = math.sqrt(v2), math.sqrt(a2)
         if not (math.isfinite(vmax) and math.isfinite(amax)):
             raise Unstable(f"non-finite fluid velocity or acceleration at t = {t_new:.6g} s")
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, self.case.time.cfl, self._nu)

@@ -1,0 +1,391 @@
+"""The CUDA driver of the fluid step (numba-cuda): the particles live on the GPU between steps.
+
+The physics is not written here: each kernel is one thread per particle calling the same plain functions the
+CPU drivers call in their parallel loops (:func:`sphfem.sph.terms.particle_rates`,
+:func:`sphfem.sph.integrator.particle_kick_drift`, :func:`sphfem.sph.integrator.particle_kick`, the cell walk of
+:mod:`sphfem.sph.neighbours`). numba-cuda compiles those ``njit`` functions for the device when a kernel calls
+them. What differs between the targets is how particles are walked and what a GPU needs besides:
+
+* the cell list rebuilt on the device: cell ids, a count per cell (atomics), a prefix sum (one block), a scatter,
+  then each particle ranked within its cell by its index, which is the order the CPU's stable counting sort
+  gives (the same order makes the same sums, so the two targets agree to round-off), and every array permuted;
+* the largest speed and acceleration reduced on the device (a block reduction, one atomic per block); only these
+  two numbers and the count of flagged particles come back each step.
+
+Everything else (output, probes, couplings, sources, removals, the mirror / mDBC wall update, the rheology
+update) works on the host copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
+on demand (see :class:`sphfem.sph.system.FluidSystem`).
+
+On numba's CUDA simulator (``NUMBA_ENABLE_CUDASIM=1``, for tests without a GPU) the kernels run as Python
+threads and the physics functions, compiled for the CPU, are called on the arrays behind the simulator's device
+arrays.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import fields
+
+import numba as nb
+import numpy as np
+
+from ..state import Particles
+from .integrator import particle_kick, particle_kick_drift
+from .neighbours import GridArgs, cell_of
+from .terms import particle_rates
+
+SIMULATOR = os.environ.get("NUMBA_ENABLE_CUDASIM", "0") == "1"
+# threads per block of the particle kernels (a power of 2 for the reduction), blocks at most, threads of the
+# one-block prefix sum over the cells; on the simulator one block of a few threads
+BLOCK = 8 if SIMULATOR else 128
+MAX_BLOCKS = 1 if SIMULATOR else 65536
+SCAN_THREADS = 4 if SIMULATOR else 256
+FIELDS = tuple(f.name for f in fields(Particles))
+# the particle arrays in the order the permute kernel takes them
+PERMUTED = ("pos", "vel", "acc", "shift", "rho", "drho", "p", "mass", "mu", "gdot", "fluid", "surf", "body", "face",
+            "phase", "pid")
+
+try:
+    from numba import cuda
+except ImportError:  # numba-cuda is an optional extra
+    cuda = None
+
+
+def unavailable() -> str | None:
+    """Why the CUDA backend cannot run here, in one line; None where it can."""
+    if cuda is None:
+        return "numba-cuda is not installed (pip install 'sphfem[cuda]')"
+    if SIMULATOR:
+        return None
+    try:
+        if cuda.is_available():
+            return None
+    except Exception as exc:  # a broken driver install raises instead of answering False
+        return f"CUDA is not usable here: {str(exc).strip().splitlines()[0]}"
+    return "no CUDA GPU or driver found (numba.cuda.is_available() is False)"
+
+
+def device_name() -> str:
+    """The GPU's name (the simulator says so)."""
+    if SIMULATOR:
+        return "numba CUDA simulator"
+    name = cuda.get_current_device().name
+    return name.decode() if isinstance(name, bytes) else str(name)
+
+
+def _host(a):
+    """The host array behind a simulator device array (tuples of them element-wise); anything else as it is."""
+    item = a.__dict__.get("_item") if hasattr(a, "__dict__") else None
+    if item is not None:
+        a = item
+    ary = getattr(a, "_ary", None)
+    if isinstance(ary, np.ndarray):
+        return ary
+    if isinstance(a, tuple) and hasattr(a, "_fields"):
+        return type(a)(*(_host(x) for x in a))
+    return a
+
+
+def _on_device(f):
+    """The shared physics function ``f`` as the kernels call it: compiled for the device by numba-cuda, or, on the
+    simulator, called on the host arrays behind the device arrays (the CPU build of the same function)."""
+    if not SIMULATOR:
+        return f
+
+    def call(*args):
+        return f(*(_host(a) for a in args))
+
+    return call
+
+
+_rates = _on_device(particle_rates)
+_kick_drift = _on_device(particle_kick_drift)
+_kick = _on_device(particle_kick)
+_cell_of = _on_device(cell_of)
+
+
+@nb.njit(cache=True, inline="always")
+def _nanmax(a: float, b: float) -> float:
+    """max(a, b) that keeps a NaN (the caller checks the maxima for NaN)."""
+    if a != a:
+        return a
+    if b != b:
+        return b
+    return a if a > b else b
+
+
+# -- kernels (compiled on first launch) ------------------------------------------------------------------------
+# Every kernel walks its items with a grid-stride loop (item i, i + all threads, ...), so that the launch size can
+# be capped (on the simulator a thread is a Python thread: few threads, each doing many items, run fastest).
+def _k_fill(a, value):
+    for i in range(cuda.grid(1), a.shape[0], cuda.gridsize(1)):
+        a[i] = value
+
+
+def _k_cells(pos, g, cells, counts):
+    """Cell id of every particle (x fastest) and the count per cell, at counts[cell + 1]."""
+    for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
+        cx, cy, cz = _cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
+        c = cx + g.dims[0] * (cy + g.dims[1] * cz)
+        cells[i] = c
+        cuda.atomic.add(counts, c + 1, 1)
+
+
+def _k_scan(a):
+    """Inclusive prefix sum of ``a`` in place, by one block: each thread sums a slice, thread 0 the slices."""
+    t = cuda.threadIdx.x
+    nt = cuda.blockDim.x
+    part = cuda.shared.array(SCAN_THREADS, nb.int64)
+    n = a.shape[0]
+    chunk = (n + nt - 1) // nt
+    lo = t * chunk
+    hi = min(n, lo + chunk)
+    s = 0
+    for k in range(lo, hi):
+        s += a[k]
+    part[t] = s
+    cuda.syncthreads()
+    if t == 0:
+        run = 0
+        for k in range(nt):
+            v = part[k]
+            part[k] = run
+            run += v
+    cuda.syncthreads()
+    run = part[t]
+    for k in range(lo, hi):
+        run += a[k]
+        a[k] = run
+
+
+def _k_scatter(cells, offsets, fill, slots):
+    """Each particle into a free slot of its cell's slice (in whatever order the atomics hand them out)."""
+    for i in range(cuda.grid(1), cells.shape[0], cuda.gridsize(1)):
+        c = cells[i]
+        slots[offsets[c] + cuda.atomic.add(fill, c, 1)] = i
+
+
+def _k_rank(cells, offsets, slots, order):
+    """Each particle to its place in the stable order: after the particles of its cell with a lower index."""
+    for i in range(cuda.grid(1), cells.shape[0], cuda.gridsize(1)):
+        c = cells[i]
+        a = offsets[c]
+        rank = 0
+        for k in range(a, offsets[c + 1]):
+            if slots[k] < i:
+                rank += 1
+        order[a + rank] = i
+
+
+def _k_permute(order, pos, vel, acc, shift, rho, drho, p, mass, mu, gdot, fluid, surf, body, face, phase, pid,
+               pos_, vel_, acc_, shift_, rho_, drho_, p_, mass_, mu_, gdot_, fluid_, surf_, body_, face_, phase_, pid_):
+    """Every particle array in the sorted order (x_[i] = x[order[i]])."""
+    for i in range(cuda.grid(1), order.shape[0], cuda.gridsize(1)):
+        j = order[i]
+        for d in range(3):
+            pos_[i, d] = pos[j, d]
+            vel_[i, d] = vel[j, d]
+            acc_[i, d] = acc[j, d]
+            shift_[i, d] = shift[j, d]
+        rho_[i] = rho[j]
+        drho_[i] = drho[j]
+        p_[i] = p[j]
+        mass_[i] = mass[j]
+        mu_[i] = mu[j]
+        gdot_[i] = gdot[j]
+        fluid_[i] = fluid[j]
+        surf_[i] = surf[j]
+        body_[i] = body[j]
+        face_[i] = face[j]
+        phase_[i] = phase[j]
+        pid_[i] = pid[j]
+
+
+def _k_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot, shift,
+             surf_last, surf):
+    for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
+        _rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
+               shift, surf_last, surf)
+
+
+def _k_kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, rho_lo,
+                  rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor, n_flagged):
+    for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
+        _kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, rho_lo,
+                    rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
+        if flag[i] != 0:
+            cuda.atomic.add(n_flagged, 0, 1)
+
+
+def _k_kick(vel, acc, rho, drho, fluid, phase, dt, rho0, maxima):
+    """Second half kick; maxima[0], maxima[1] take the largest |v|^2, |a|^2 (a block reduction, then atomics)."""
+    sv = cuda.shared.array(BLOCK, nb.float64)
+    sa = cuda.shared.array(BLOCK, nb.float64)
+    t = cuda.threadIdx.x
+    vm = 0.0
+    am = 0.0
+    for i in range(cuda.grid(1), vel.shape[0], cuda.gridsize(1)):
+        v2, a2 = _kick(i, vel, acc, rho, drho, fluid, phase, dt, rho0)
+        vm = _nanmax(vm, v2)
+        am = _nanmax(am, a2)
+    sv[t] = vm
+    sa[t] = am
+    cuda.syncthreads()
+    step = BLOCK // 2
+    while step > 0:
+        if t < step:
+            sv[t] = _nanmax(sv[t], sv[t + step])
+            sa[t] = _nanmax(sa[t], sa[t + step])
+        cuda.syncthreads()
+        step //= 2
+    if t == 0:
+        cuda.atomic.nanmax(maxima, 0, sv[0])
+        cuda.atomic.nanmax(maxima, 1, sa[0])
+
+
+KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "rates", "kick_drift", "kick")
+_compiled: dict = {}
+
+
+def kernel(name: str):
+    """The CUDA kernel ``name`` (numba-cuda compiles it for each argument types at the first launch)."""
+    if name not in _compiled:
+        _compiled[name] = cuda.jit(globals()[f"_k_{name}"])
+    return _compiled[name]
+
+
+def _launch(name: str, n: int, *args) -> None:
+    """Kernel ``name`` over n items (at most MAX_BLOCKS blocks: the grid-stride loops take the rest)."""
+    if n > 0:
+        kernel(name)[min((n + BLOCK - 1) // BLOCK, MAX_BLOCKS), BLOCK](*args)
+
+
+class DeviceFluid:
+    """The fluid's particle arrays on the GPU, their cell sort and which copy (device or host) is current.
+
+    ``grid``: the cell grid's :class:`sphfem.sph.neighbours.GridArgs`; ``rho0`` (n_phases + 1,) kg/m^3;
+    ``faces`` (n_faces, 4) the tank faces of the no-slip term; ``lo``, ``hi`` (3,) m the box a fluid particle is
+    removed outside of, ``periodic`` (3,) uint8 its periodic axes.
+    """
+
+    def __init__(self, grid: GridArgs, rho0: np.ndarray, faces: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                 periodic: np.ndarray):
+        problem = unavailable()
+        if problem is not None:
+            raise RuntimeError(problem)
+        self.n_cells = int(np.prod(grid.dims))
+        self.grid = GridArgs(*(cuda.to_device(np.ascontiguousarray(a)) for a in grid))
+        self.rho0 = cuda.to_device(np.ascontiguousarray(rho0))
+        self.faces = cuda.to_device(np.ascontiguousarray(faces, dtype=np.float64))
+        self.limits = tuple(cuda.to_device(np.ascontiguousarray(v)) for v in (lo, hi, periodic))
+        self.offsets = cuda.device_array(self.n_cells + 1, dtype=np.int64)
+        self._fill = cuda.device_array(self.n_cells, dtype=np.int64)
+        self._small = cuda.device_array(2, dtype=np.float64)
+        self._count = cuda.device_array(1, dtype=np.int64)
+        self.n = -1
+        self.a: dict = {}
+        self.spare: dict = {}
+        self.device_current = False  # the device arrays hold the newest state
+        self.host_current = True  # the host copy does
+
+    # -- host <-> device -------------------------------------------------------------------------------------
+    def upload(self, state: Particles, surf_last: np.ndarray) -> None:
+        """The host state onto the device (into the arrays there when the particle count has not changed)."""
+        if state.n != self.n:
+            self.n = state.n
+            self.a = {name: cuda.to_device(np.ascontiguousarray(getattr(state, name))) for name in FIELDS}
+            self.spare = {name: cuda.device_array_like(self.a[name]) for name in FIELDS}
+            self.surf_last = cuda.to_device(np.ascontiguousarray(surf_last))
+            self.flag = cuda.device_array(self.n, dtype=np.uint8)
+            self._cells = cuda.device_array(self.n, dtype=np.int64)
+            self._order = cuda.device_array(self.n, dtype=np.int64)
+            self._slots = cuda.device_array(self.n, dtype=np.int64)
+        else:
+            for name in FIELDS:
+                self.a[name].copy_to_device(np.ascontiguousarray(getattr(state, name)))
+            self.surf_last.copy_to_device(np.ascontiguousarray(surf_last))
+        self.device_current = True
+
+    def download(self, offsets: np.ndarray) -> tuple[Particles, np.ndarray]:
+        """The device state as a new host :class:`Particles` and the surface classes of the pass before; the cell
+        offsets into ``offsets``."""
+        self.offsets.copy_to_host(offsets)
+        self.host_current = True
+        return Particles(**{name: self.a[name].copy_to_host() for name in FIELDS}), self.surf_last.copy_to_host()
+
+    def field(self, name: str) -> np.ndarray:
+        """One array of the device state, copied to the host (the flags of the last drift: ``flag``)."""
+        return (self.flag if name == "flag" else self.a[name]).copy_to_host()
+
+    # -- the step's parts ------------------------------------------------------------------------------------
+    def sort(self) -> None:
+        """Sort the particles by cell on the device (stable, as the CPU's counting sort) and permute every array."""
+        a, spare = self.a, self.spare
+        _launch("fill", self.n_cells + 1, self.offsets, 0)
+        _launch("fill", self.n_cells, self._fill, 0)
+        _launch("cells", self.n, a["pos"], self.grid, self._cells, self.offsets)
+        kernel("scan")[1, SCAN_THREADS](self.offsets)
+        _launch("scatter", self.n, self._cells, self.offsets, self._fill, self._slots)
+        _launch("rank", self.n, self._cells, self.offsets, self._slots, self._order)
+        _launch("permute", self.n, self._order, *(a[name] for name in PERMUTED), *(spare[name] for name in PERMUTED))
+        self.a, self.spare = spare, a
+
+    def kick_drift(self, dt, eid, c0, gamma, rho_lo, rho_hi, shift_coef, shift_max, surface_floor) -> int:
+        """First half kick and drift of every particle; returns how many fluid particles it flagged."""
+        a = self.a
+        _launch("fill", 1, self._count, 0)
+        _launch("kick_drift", self.n, a["pos"], a["vel"], a["acc"], a["rho"], a["drho"], a["p"], a["fluid"],
+                a["phase"], dt, eid, self.rho0, c0, gamma, *self.limits, rho_lo, rho_hi, self.flag, a["shift"],
+                shift_coef, shift_max, a["surf"], surface_floor, self._count)
+        return int(self._count.copy_to_host()[0])
+
+    def rates(self, prm) -> None:
+        """The pair pass (rates of every particle); the surface classes of this pass become the last ones."""
+        a = self.a
+        _launch("rates", self.n, a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"],
+                self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.grid, prm, a["acc"], a["drho"],
+                a["gdot"], a["shift"], a["surf"], self.surf_last)
+        a["surf"], self.surf_last = self.surf_last, a["surf"]
+
+    def kick(self, dt: float) -> tuple[float, float]:
+        """Second half kick; the largest |v|^2 and |a|^2 of the fluid particles."""
+        a = self.a
+        _launch("fill", 2, self._small, 0.0)
+        _launch("kick", self.n, a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], dt, self.rho0,
+                self._small)
+        v2, a2 = self._small.copy_to_host()
+        return float(v2), float(a2)
+
+
+def kernel_args(fluid) -> dict[str, tuple]:
+    """Arguments of each kernel as a :class:`sphfem.sph.system.FluidSystem`'s host arrays give them (for
+    :func:`compile_ptx`: the same types the device arrays have)."""
+    s, d, ph = fluid.state, fluid.derived, fluid.case.physics
+    a = {name: getattr(s, name) for name in FIELDS}
+    index = np.zeros(s.n, np.int64)
+    offsets = fluid.cells.offsets
+    return {
+        "fill": (offsets, 0),
+        "cells": (a["pos"], fluid._grid_args, index, offsets),
+        "scan": (offsets,),
+        "scatter": (index, offsets, offsets[:-1], index),
+        "rank": (index, offsets, index, index),
+        "permute": (index, *(a[name] for name in PERMUTED), *(a[name] for name in PERMUTED)),
+        "rates": (a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"], fluid._rho0, a["face"],
+                  fluid._faces, a["mu"], offsets, fluid._grid_args, fluid.params, a["acc"], a["drho"], a["gdot"],
+                  a["shift"], a["surf"], a["surf"]),
+        "kick_drift": (a["pos"], a["vel"], a["acc"], a["rho"], a["drho"], a["p"], a["fluid"], a["phase"], 1.0,
+                       fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, 0.5, 1.5,
+                       a["surf"], a["shift"], 1.0, 1.0, a["surf"], True, index[:1]),
+        "kick": (a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], 1.0, fluid._rho0, np.zeros(2)),
+    }
+
+
+def compile_ptx(fluid, cc: tuple[int, int] = (9, 0)) -> dict[str, int]:
+    """Compile every kernel to PTX for compute capability ``cc`` without a GPU (numba-cuda with NVVM and NVRTC);
+    returns the PTX size of each (characters). Raises where the CUDA compiler libraries are missing."""
+    out = {}
+    for name, args in kernel_args(fluid).items():
+        ptx, _ = cuda.compile_ptx(globals()[f"_k_{name}"], tuple(nb.typeof(x) for x in args), cc=cc)
+        out[name] = len(ptx)
+    return out

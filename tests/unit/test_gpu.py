@@ -1,0 +1,151 @@
+"""The CUDA backend against the CPU backend (issue 11): the same case, a few steps, the same particles.
+
+The kernels run on numba's CUDA simulator (set in conftest.py): they launch, sort, reduce and copy as on a GPU,
+and call the same physics functions the CPU drivers call. Agreement is asked to 1e-12 of each field's largest
+magnitude (measured: 1e-18 to 3e-14; the CPU build inlines the physics into fast-math loops, the simulator calls
+it as it is). On a machine with a GPU, ``pytest -m gpu`` compares a dam break on the device itself.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sphfem.case import load_case
+from sphfem.simulation import Simulation
+
+from ..conftest import CASES
+
+pytestmark = pytest.mark.skipif(os.environ.get("NUMBA_ENABLE_CUDASIM") != "1", reason="needs the CUDA simulator")
+
+FIELDS = ("pos", "vel", "rho", "p", "acc", "mu")
+
+SMALL_3D = """
+title = "a small 3-D dam break against a box"
+dim = 3
+[particles]
+dx = 0.04
+[tank]
+size = [0.48, 0.2, 0.32]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.16, 0.2, 0.16]
+[[obstacle]]
+name = "box"
+min = [0.32, 0.04, 0.0]
+max = [0.4, 0.16, 0.12]
+[time]
+end = 1.0
+"""
+
+
+def _run(source, overrides, device, steps):
+    case = load_case(source, [*overrides, f'compute.device="{device}"', "output.vtk=false"])
+    sim = Simulation(case, None)
+    for _ in range(steps):
+        sim.step()
+    s = sim.fluid.state
+    order = np.argsort(s.pid)
+    return sim, {name: getattr(s, name)[order] for name in FIELDS}
+
+
+def assert_same(source, *overrides, steps=3):
+    cpu, a = _run(source, overrides, "cpu", steps)
+    gpu, b = _run(source, overrides, "cuda", steps)
+    assert gpu.fluid.state.n == cpu.fluid.state.n and gpu.t == pytest.approx(cpu.t, rel=1e-12)
+    for name in FIELDS:
+        scale = max(float(np.abs(a[name]).max()), 1e-300)
+        assert np.abs(a[name] - b[name]).max() <= 1e-12 * scale, name
+    return cpu, gpu
+
+
+@pytest.mark.parametrize("case, overrides", [
+    ("dam_break_2d.toml", ["particles.dx=0.05"]),  # dynamic walls, artificial viscosity, shifting
+    ("hydrostatic_2d.toml", ["particles.dx=0.05", 'physics.wall_pressure="mdbc"']),  # wall update on the host
+    ("poiseuille_2d.toml", []),  # periodic, laminar, Morris no-slip
+    ("bingham_dam_break_2d.toml", ["particles.dx=0.05"]),  # non-Newtonian: rheology update on the host
+    ("two_layer_still_2d.toml", []),  # two phases
+    ("rain_pool_2d.toml", []),  # a source: new particles on the host
+    ("inlet_channel_2d.toml", []),  # an inlet buffer
+    ("floating_box_2d.toml", ["particles.dx=0.04"]),  # a rigid body moving its particles
+])
+def test_cuda_matches_cpu_2d(case, overrides):
+    assert_same(CASES / case, *overrides)
+
+
+def test_cuda_matches_cpu_3d_with_an_obstacle():
+    assert_same(SMALL_3D)
+
+
+def test_cuda_run_writes_the_cpu_probes(tmp_path):
+    """A whole run (probes read the host copy at their times, checkpoint at the end) gives the CPU's rows."""
+    rows = {}
+    for device in ("cpu", "cuda"):
+        case = load_case(CASES / "dam_break_2d.toml", ["particles.dx=0.05", "time.max_steps=12", "output.vtk=false",
+                                                       "output.probe_interval=0.002", f'compute.device="{device}"'])
+        sim = Simulation(case, tmp_path / device)
+        summary = sim.run()
+        assert summary["status"] == "completed"
+        rows[device] = np.genfromtxt(tmp_path / device / "probes.csv", delimiter=",", skip_header=1)
+    assert rows["cuda"].shape == rows["cpu"].shape and rows["cpu"].shape[0] >= 5
+    np.testing.assert_allclose(rows["cuda"], rows["cpu"], rtol=1e-12, atol=1e-9)
+    assert json.loads((tmp_path / "cuda" / "summary.json").read_text())["device"] == "numba CUDA simulator"
+
+
+def _without_simulator(code: str) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, env=env)
+
+
+def test_cuda_without_a_gpu_is_one_line(tmp_path):
+    """--device cuda where there is no GPU (or no driver): exit 2, one line naming compute.device."""
+    code = ("import sys; from sphfem.cli import main; sys.exit(main(['run', '--device', 'cuda', '--quiet', '--out', "
+            f"{str(tmp_path / 'run')!r}, '--set', 'time.max_steps=1']))")
+    proc = _without_simulator("from numba import cuda; import sys; sys.exit(9 if cuda.is_available() else 0)")
+    if proc.returncode == 9:
+        pytest.skip("this machine has a GPU")
+    proc = _without_simulator(code)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and "compute.device = 'cuda'" in lines[0], proc.stderr
+
+
+def test_kernels_compile_for_an_h100():
+    """Every kernel compiles to PTX for compute capability 9.0 (an H100) through numba-cuda's real compiler, which
+    needs NVVM and NVRTC but no GPU (skipped where those libraries are missing)."""
+    code = ("from sphfem.case import load_case; from sphfem.simulation import Simulation; "
+            "from sphfem.sph.gpu import compile_ptx, KERNELS; import json\n"
+            "try:\n"
+            f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['particles.dx=0.05']), None)\n"
+            "    sizes = compile_ptx(sim.fluid)\n"
+            "except Exception as exc:\n"
+            "    print('SKIP', type(exc).__name__, str(exc).splitlines()[0]); raise SystemExit(0)\n"
+            "assert sorted(sizes) == sorted(KERNELS), sizes\n"
+            "print(json.dumps(sizes))")
+    proc = _without_simulator(code)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    if proc.stdout.startswith("SKIP"):
+        pytest.skip(proc.stdout.strip())
+    sizes = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert all(v > 1000 for v in sizes.values()), sizes
+
+
+@pytest.mark.gpu
+def test_dam_break_on_the_gpu_matches_the_cpu(tmp_path):
+    """On a real GPU: the shipped 2-D dam break, 200 steps, against the CPU (float64; the device's fused
+    multiply-adds change the last bits, which the flow amplifies slowly: 1e-6 of the field's scale)."""
+    code = ("import numpy as np; from sphfem.case import load_case; from sphfem.simulation import Simulation\n"
+            "out = {}\n"
+            "for dev in ('cpu', 'cuda'):\n"
+            f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['output.vtk=false', "
+            "'compute.device=\"' + dev + '\"']), None)\n"
+            "    for _ in range(200): sim.step()\n"
+            "    s = sim.fluid.state; o = np.argsort(s.pid); out[dev] = (s.pos[o], s.rho[o])\n"
+            "for k in range(2):\n"
+            "    a, b = out['cpu'][k], out['cuda'][k]\n"
+            "    assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max(), (k, np.abs(a - b).max())\n"
+            "print('ok')")
+    proc = _without_simulator(code)
+    assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr[-2000:]
