@@ -16,8 +16,8 @@ from .case.load import load_case
 from .sph.neighbours import walk_pairs
 
 
-def spheric_case(particles: int, steps: int):
-    """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles."""
+def spheric_case(particles: int, steps: int, device: str = "cpu"):
+    """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles, on ``device``."""
     from .sph.system import build_particles
 
     text = resources.files("sphfem").joinpath("cases/spheric_test2.toml").read_text()
@@ -26,13 +26,17 @@ def spheric_case(particles: int, steps: int):
         case = load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false"])
         n = build_particles(case)[0].n
         dx *= (n / particles) ** (1.0 / 2.7)
-    return load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false"])
+    return load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false",
+                            f'compute.device="{device}"'])
 
 
-def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2) -> dict:
-    from .simulation import Simulation
+def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: str = "cpu") -> dict:
+    """Throughput of ``steps`` timed steps after ``warmup`` (compile) steps; on a GPU the timed steps include the
+    one device synchronisation per step that the time step needs."""
+    from .simulation import Simulation, check_device
 
-    case = spheric_case(particles, warmup + steps)
+    case = spheric_case(particles, warmup + steps, device)
+    check_device(case)
     t0 = time.perf_counter()
     sim = Simulation(case)
     for _ in range(warmup):
@@ -64,4 +68,11 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2) -> dict:
         "bytes_per_particle": (persistent + peak) / s.n,
         "threads": nb.get_num_threads(),
         "threading_layer": nb.threading_layer(),
+        "device": "cpu" if device == "cpu" else _gpu_name(),
     }
+
+
+def _gpu_name() -> str:
+    from .sph.gpu import device_name
+
+    return device_name()

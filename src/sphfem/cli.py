@@ -299,8 +299,9 @@ def cmd_bench(args) -> int:
     from . import rates
     from .bench import bench
 
-    result = bench(args.particles, args.steps)
-    rates.record(rates.sph_key(3, numba.get_num_threads()), result["particle_steps_per_s"])
+    result = bench(args.particles, args.steps, device=args.device)
+    if args.device == "cpu":  # the run-time estimates of `sphfem check` are the CPU's
+        rates.record(rates.sph_key(3, numba.get_num_threads()), result["particle_steps_per_s"])
     print(json.dumps(result))
     return 0
 
@@ -357,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the SPHERIC Test 2 case; prints one JSON line")
     b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
     b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")
+    b.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="where the fluid steps (default cpu)")
     b.set_defaults(func=cmd_bench)
     return p
 

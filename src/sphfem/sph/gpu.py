@@ -31,7 +31,7 @@ import numpy as np
 
 from ..state import Particles
 from .integrator import particle_kick, particle_kick_drift
-from .neighbours import GridArgs, cell_of
+from .neighbours import GridArgs, cell_of, cell_wet
 from .terms import particle_rates
 
 SIMULATOR = os.environ.get("NUMBA_ENABLE_CUDASIM", "0") == "1"
@@ -102,6 +102,7 @@ _rates = _on_device(particle_rates)
 _kick_drift = _on_device(particle_kick_drift)
 _kick = _on_device(particle_kick)
 _cell_of = _on_device(cell_of)
+_cell_wet = _on_device(cell_wet)
 
 
 @nb.njit(cache=True, inline="always")
@@ -201,10 +202,15 @@ def _k_permute(order, pos, vel, acc, shift, rho, drho, p, mass, mu, gdot, fluid,
         pid_[i] = pid[j]
 
 
-def _k_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot, shift,
-             surf_last, surf):
+def _k_wet(fluid, offsets, wet):
+    for c in range(cuda.grid(1), wet.shape[0], cuda.gridsize(1)):
+        _cell_wet(c, fluid, offsets, wet)
+
+
+def _k_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho, gdot,
+             shift, surf_last, surf):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
-        _rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
+        _rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho, gdot,
                shift, surf_last, surf)
 
 
@@ -243,7 +249,7 @@ def _k_kick(vel, acc, rho, drho, fluid, phase, dt, rho0, maxima):
         cuda.atomic.nanmax(maxima, 1, sa[0])
 
 
-KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "rates", "kick_drift", "kick")
+KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick")
 _compiled: dict = {}
 
 
@@ -279,6 +285,7 @@ class DeviceFluid:
         self.faces = cuda.to_device(np.ascontiguousarray(faces, dtype=np.float64))
         self.limits = tuple(cuda.to_device(np.ascontiguousarray(v)) for v in (lo, hi, periodic))
         self.offsets = cuda.device_array(self.n_cells + 1, dtype=np.int64)
+        self.wet = cuda.device_array(self.n_cells, dtype=np.uint8)
         self._fill = cuda.device_array(self.n_cells, dtype=np.int64)
         self._small = cuda.device_array(2, dtype=np.float64)
         self._count = cuda.device_array(1, dtype=np.int64)
@@ -342,8 +349,9 @@ class DeviceFluid:
     def rates(self, prm) -> None:
         """The pair pass (rates of every particle); the surface classes of this pass become the last ones."""
         a = self.a
+        _launch("wet", self.n_cells, a["fluid"], self.offsets, self.wet)
         _launch("rates", self.n, a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"],
-                self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.grid, prm, a["acc"], a["drho"],
+                self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.wet, self.grid, prm, a["acc"], a["drho"],
                 a["gdot"], a["shift"], a["surf"], self.surf_last)
         a["surf"], self.surf_last = self.surf_last, a["surf"]
 
@@ -371,8 +379,9 @@ def kernel_args(fluid) -> dict[str, tuple]:
         "scatter": (index, offsets, offsets[:-1], index),
         "rank": (index, offsets, index, index),
         "permute": (index, *(a[name] for name in PERMUTED), *(a[name] for name in PERMUTED)),
+        "wet": (a["fluid"], offsets, fluid._wet),
         "rates": (a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"], fluid._rho0, a["face"],
-                  fluid._faces, a["mu"], offsets, fluid._grid_args, fluid.params, a["acc"], a["drho"], a["gdot"],
+                  fluid._faces, a["mu"], offsets, fluid._wet, fluid._grid_args, fluid.params, a["acc"], a["drho"], a["gdot"],
                   a["shift"], a["surf"], a["surf"]),
         "kick_drift": (a["pos"], a["vel"], a["acc"], a["rho"], a["drho"], a["p"], a["fluid"], a["phase"], 1.0,
                        fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, 0.5, 1.5,

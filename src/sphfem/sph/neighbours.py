@@ -118,6 +118,43 @@ def x_segment(s, cx, row, offsets, g):
     return offsets[xx + row], offsets[xx + row + 1], sx
 
 
+@nb.njit(cache=True, inline="always")
+def cell_wet(c, fluid, offsets, wet):
+    """wet[c] = 1 where cell c holds a fluid particle, else 0 (particles sorted by cell, ``offsets``)."""
+    w = 0
+    for k in range(offsets[c], offsets[c + 1]):
+        if fluid[k] == 1:
+            w = 1
+            break
+    wet[c] = w
+
+
+@nb.njit(cache=True, parallel=True)
+def wet_cells(fluid, offsets, wet):
+    """:func:`cell_wet` of every cell (the CPU driver)."""
+    for c in nb.prange(wet.shape[0]):
+        cell_wet(c, fluid, offsets, wet)
+
+
+@nb.njit(cache=True, inline="always")
+def near_wet(cx, cy, cz, wet, g) -> bool:
+    """Whether a wet cell is among the 3^dim cells around cell (cx, cy, cz), periodic images wrapped: where none
+    is, no fluid particle is within a kernel support of a particle in that cell."""
+    for oz in range(-1, 2):
+        z, _, okz = axis_cell(cz + oz, 2, g)
+        if not okz:
+            continue
+        for oy in range(-1, 2):
+            y, _, oky = axis_cell(cy + oy, 1, g)
+            if not oky:
+                continue
+            for ox in range(-1, 2):
+                x, _, okx = axis_cell(cx + ox, 0, g)
+                if okx and wet[x + g.dims[0] * (y + g.dims[1] * z)] == 1:
+                    return True
+    return False
+
+
 @nb.njit(cache=True, parallel=True)
 def cell_ids(pos, g, out):
     """Linear cell index of every particle, x fastest."""

@@ -24,7 +24,7 @@ from .eos import EOS, density_at_pressure, pressures
 from .integrator import BAD_DENSITY, KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
 from .kernels import KERNELS, kernel_w
 from .materials import phase_of, phase_tables, resolve_materials, used_phases
-from .neighbours import CellList, Grid
+from .neighbours import CellList, Grid, wet_cells
 from .rheology import update_viscosity
 from .sources import Inlet, Rain
 from .terms import VISCOSITY, PairParams, compute_rates
@@ -254,6 +254,8 @@ class FluidSystem:
         if not case.tank.lid:
             self._limit_hi[d.dim - 1] = np.inf
         self.cells = CellList(self.grid)
+        self._wet = np.zeros(self.grid.n_cells, np.uint8)  # cells holding fluid (idle walls skip the pair pass)
+        self.skip_idle_walls = True
         self._grid_args = self.grid.args
         self._faces = tank_faces(case.tank.size)
         self._rated = False  # no pair pass yet (the wall pressure's first update covers every wall particle)
@@ -322,8 +324,12 @@ class FluidSystem:
         self._rated = True
         if self._surf.shape[0] != s.n:
             self._surf = np.zeros(s.n, np.uint8)
+        if self.skip_idle_walls:
+            wet_cells(s.fluid, self.cells.offsets, self._wet)
+        else:  # every cell counts as wet: every wall particle walks its cells (the cost before, for benchmarks)
+            self._wet[:] = 1
         compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces, s.mu,
-                      self.cells.offsets, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift, s.surf,
+                      self.cells.offsets, self._wet, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift, s.surf,
                       self._surf)
         s.surf, self._surf = self._surf, s.surf
         if self._rheology:

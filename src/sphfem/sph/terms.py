@@ -66,7 +66,7 @@ import numba as nb
 from ..state import INTERIOR, NEAR_SURFACE, SPRAY, SURFACE
 from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
-from .neighbours import axis_cell, cell_of, x_segment, x_segments
+from .neighbours import axis_cell, cell_of, near_wet, x_segment, x_segments
 
 SHIFT_R = 0.2  # Sun et al. (2017): the anti-clumping term R (W_ij / W(dx))^n, n = 4
 RIEMANN_LIMITER = 3.0  # Zhang, Hu & Adams (2017): beta = min(3 max(U_L - U_R, 0), c0)
@@ -101,18 +101,18 @@ class PairParams(NamedTuple):
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
-                  shift, surf_last, surf):
+def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
+                  gdot, shift, surf_last, surf):
     """The CPU driver of :func:`particle_rates`: every particle, in parallel (the CUDA driver is
     :mod:`sphfem.sph.gpu`)."""
     for i in nb.prange(pos.shape[0]):
-        particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho,
-                       gdot, shift, surf_last, surf)
+        particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
+                       drho, gdot, shift, surf_last, surf)
 
 
 @nb.njit(cache=True, inline="always")
-def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, g, prm, acc, drho, gdot,
-                   shift, surf_last, surf):
+def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
+                   gdot, shift, surf_last, surf):
     """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
     ``surf``), one plain function for both targets. Particles must be sorted by cell (``offsets``).
 
@@ -124,7 +124,9 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     ``surf`` (N,) uint8 receives each fluid particle's free-surface class and, with ``prm.shifting``, ``shift``
     (N, 3) 1/m its shifting gradient g_i; ``surf_last`` holds the classes of the last pass (read only, so that the
     pass does not depend on the order threads run in). g_i is projected onto the surface for NEAR_SURFACE
-    particles and zero for SURFACE and SPRAY ones.
+    particles and zero for SURFACE and SPRAY ones. ``wet`` (n_cells,) uint8 marks the cells holding fluid
+    (:func:`sphfem.sph.neighbours.wet_cells`): a boundary particle with no wet cell around has no pair to sum
+    (boundary-boundary pairs are skipped) and gets its zero rates without walking its cells (idle walls).
     """
     h = prm.h
     supp2 = 4.0 * h * h
@@ -142,6 +144,13 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     ki = phase[i]
     hyd = rho0[ki] * inv_c2
     cx, cy, cz = cell_of(xi, yi, zi, g)
+    if fi == 0 and not near_wet(cx, cy, cz, wet, g):  # a dry wall particle: what the walk would give
+        drho[i] = 0.0
+        gdot[i] = 0.0
+        acc[i, 0] = 0.0
+        acc[i, 1] = 0.0
+        acc[i, 2] = 0.0
+        return
     ax = 0.0
     ay = 0.0
     az = 0.0
