@@ -12,8 +12,9 @@ them. What differs between the targets is how particles are walked and what a GP
 * the largest speed and acceleration reduced on the device (a block reduction, one atomic per block); only these
   two numbers and the count of flagged particles come back each step.
 
-Everything else (output, probes, couplings, sources, removals, the mirror / mDBC wall update, the rheology
-update) works on the host copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
+The non-Newtonian viscosity update runs there too (:func:`sphfem.sph.rheology.particle_viscosity`).
+Everything else (output, probes, couplings, sources, removals, the mirror / mDBC wall update) works on the host
+copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
 on demand (see :class:`sphfem.sph.system.FluidSystem`).
 
 On numba's CUDA simulator (``NUMBA_ENABLE_CUDASIM=1``, for tests without a GPU) the kernels run as Python
@@ -32,6 +33,7 @@ import numpy as np
 from ..state import Particles
 from .integrator import particle_kick, particle_kick_drift
 from .neighbours import GridArgs, cell_of, cell_wet
+from .rheology import particle_viscosity
 from .terms import particle_rates
 
 SIMULATOR = os.environ.get("NUMBA_ENABLE_CUDASIM", "0") == "1"
@@ -103,6 +105,7 @@ _kick_drift = _on_device(particle_kick_drift)
 _kick = _on_device(particle_kick)
 _cell_of = _on_device(cell_of)
 _cell_wet = _on_device(cell_wet)
+_viscosity = _on_device(particle_viscosity)
 
 
 @nb.njit(cache=True, inline="always")
@@ -249,7 +252,26 @@ def _k_kick(vel, acc, rho, drho, fluid, phase, dt, rho0, maxima):
         cuda.atomic.nanmax(maxima, 1, sa[0])
 
 
-KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick")
+def _k_viscosity(gdot, fluid, phase, law, prm, rho0, mu, top):
+    """The viscosity of every fluid particle from its shear rate; top[0] takes the largest mu / rho0."""
+    s = cuda.shared.array(BLOCK, nb.float64)
+    t = cuda.threadIdx.x
+    m = 0.0
+    for i in range(cuda.grid(1), gdot.shape[0], cuda.gridsize(1)):
+        m = _nanmax(m, _viscosity(i, gdot, fluid, phase, law, prm, rho0, mu))
+    s[t] = m
+    cuda.syncthreads()
+    step = BLOCK // 2
+    while step > 0:
+        if t < step:
+            s[t] = _nanmax(s[t], s[t + step])
+        cuda.syncthreads()
+        step //= 2
+    if t == 0:
+        cuda.atomic.nanmax(top, 0, s[0])
+
+
+KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick", "viscosity")
 _compiled: dict = {}
 
 
@@ -289,6 +311,7 @@ class DeviceFluid:
         self._fill = cuda.device_array(self.n_cells, dtype=np.int64)
         self._small = cuda.device_array(2, dtype=np.float64)
         self._count = cuda.device_array(1, dtype=np.int64)
+        self._rheology = None  # the rheology tables on the device, at the first viscosity update
         self.n = -1
         self.a: dict = {}
         self.spare: dict = {}
@@ -355,6 +378,17 @@ class DeviceFluid:
                 a["gdot"], a["shift"], a["surf"], self.surf_last)
         a["surf"], self.surf_last = self.surf_last, a["surf"]
 
+    def viscosity(self, law: np.ndarray, prm: np.ndarray) -> float:
+        """Each fluid particle's viscosity from its shear rate by the law of its phase (``law``, ``prm``: the
+        tables of :func:`sphfem.sph.materials.phase_tables`, uploaded at the first call); the largest mu / rho0."""
+        if self._rheology is None:
+            self._rheology = (cuda.to_device(np.ascontiguousarray(law)), cuda.to_device(np.ascontiguousarray(prm)))
+        a = self.a
+        _launch("fill", 1, self._small, 0.0)
+        _launch("viscosity", self.n, a["gdot"], a["fluid"], a["phase"], *self._rheology, self.rho0, a["mu"],
+                self._small)
+        return float(self._small.copy_to_host()[0])
+
     def kick(self, dt: float) -> tuple[float, float]:
         """Second half kick; the largest |v|^2 and |a|^2 of the fluid particles."""
         a = self.a
@@ -387,6 +421,8 @@ def kernel_args(fluid) -> dict[str, tuple]:
                        fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, 0.5, 1.5,
                        a["surf"], a["shift"], 1.0, 1.0, a["surf"], True, index[:1]),
         "kick": (a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], 1.0, fluid._rho0, np.zeros(2)),
+        "viscosity": (a["gdot"], a["fluid"], a["phase"], fluid._law, fluid._law_prm, fluid._rho0, a["mu"],
+                      np.zeros(2)),
     }
 
 

@@ -8,7 +8,7 @@ import numba as nb
 import numpy as np
 
 from .kernels import kernel_f, kernel_w
-from .neighbours import axis_cell, cell_of, x_segment, x_segments
+from .neighbours import cell_of, n_segments, segment
 
 NO_MOMENTS = np.zeros((0, 4, 4))  # kernel_sums without the first-order moments
 NO_GRAD = np.zeros((0, 1, 3))
@@ -28,7 +28,6 @@ def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, 
     """
     nf = fields.shape[1]
     supp2 = 4.0 * h * h
-    nxs = x_segments(g)
     first = moments.shape[0] > 0
     for k in nb.prange(points.shape[0]):
         x, y, z = points[k, 0], points[k, 1], points[k, 2]
@@ -43,52 +42,43 @@ def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, 
             for a in range(4):
                 for b in range(4):
                     moments[k, a, b] = 0.0
-        for oz in range(-1, 2):
-            zz, sz, okz = axis_cell(cz + oz, 2, g)
-            if not okz:
-                continue
-            for oy in range(-1, 2):
-                yy, sy, oky = axis_cell(cy + oy, 1, g)
-                if not oky:
+        for k_seg in range(n_segments(g)):
+            j0, j1, sx, sy, sz = segment(k_seg, cx, cy, cz, offsets, g)
+            for j in range(j0, j1):
+                if fluid[j] == 0:
                     continue
-                row = g.dims[0] * (yy + g.dims[1] * zz)
-                for seg in range(nxs):
-                    j0, j1, sx = x_segment(seg, cx, row, offsets, g)
-                    for j in range(j0, j1):
-                        if fluid[j] == 0:
-                            continue
-                        d0 = x - pos[j, 0] - sx
-                        d1 = y - pos[j, 1] - sy
-                        d2 = z - pos[j, 2] - sz
-                        r2 = d0 * d0 + d1 * d1 + d2 * d2
-                        if r2 < supp2:
-                            r = math.sqrt(r2)
-                            vj = mass[j] / rho[j]
-                            w = kernel_w(kid, r, h, dim) * vj
-                            ws += w
-                            for c in range(nf):
-                                fsum[k, c] += w * fields[j, c]
-                            if first:
-                                fv = kernel_f(kid, r, h, dim) * vj  # V_j grad W = fv (x - x_j)
-                                gx, gy, gz = fv * d0, fv * d1, fv * d2
-                                moments[k, 0, 0] += w
-                                moments[k, 0, 1] -= w * d0
-                                moments[k, 0, 2] -= w * d1
-                                moments[k, 0, 3] -= w * d2
-                                moments[k, 1, 0] += gx
-                                moments[k, 2, 0] += gy
-                                moments[k, 3, 0] += gz
-                                moments[k, 1, 1] -= gx * d0
-                                moments[k, 1, 2] -= gx * d1
-                                moments[k, 1, 3] -= gx * d2
-                                moments[k, 2, 1] -= gy * d0
-                                moments[k, 2, 2] -= gy * d1
-                                moments[k, 2, 3] -= gy * d2
-                                moments[k, 3, 1] -= gz * d0
-                                moments[k, 3, 2] -= gz * d1
-                                moments[k, 3, 3] -= gz * d2
-                                for c in range(nf):
-                                    fgrad[k, c, 0] += gx * fields[j, c]
-                                    fgrad[k, c, 1] += gy * fields[j, c]
-                                    fgrad[k, c, 2] += gz * fields[j, c]
+                d0 = x - pos[j, 0] - sx
+                d1 = y - pos[j, 1] - sy
+                d2 = z - pos[j, 2] - sz
+                r2 = d0 * d0 + d1 * d1 + d2 * d2
+                if r2 < supp2:
+                    r = math.sqrt(r2)
+                    vj = mass[j] / rho[j]
+                    w = kernel_w(kid, r, h, dim) * vj
+                    ws += w
+                    for c in range(nf):
+                        fsum[k, c] += w * fields[j, c]
+                    if first:
+                        fv = kernel_f(kid, r, h, dim) * vj  # V_j grad W = fv (x - x_j)
+                        gx, gy, gz = fv * d0, fv * d1, fv * d2
+                        moments[k, 0, 0] += w
+                        moments[k, 0, 1] -= w * d0
+                        moments[k, 0, 2] -= w * d1
+                        moments[k, 0, 3] -= w * d2
+                        moments[k, 1, 0] += gx
+                        moments[k, 2, 0] += gy
+                        moments[k, 3, 0] += gz
+                        moments[k, 1, 1] -= gx * d0
+                        moments[k, 1, 2] -= gx * d1
+                        moments[k, 1, 3] -= gx * d2
+                        moments[k, 2, 1] -= gy * d0
+                        moments[k, 2, 2] -= gy * d1
+                        moments[k, 2, 3] -= gy * d2
+                        moments[k, 3, 1] -= gz * d0
+                        moments[k, 3, 2] -= gz * d1
+                        moments[k, 3, 3] -= gz * d2
+                        for c in range(nf):
+                            fgrad[k, c, 0] += gx * fields[j, c]
+                            fgrad[k, c, 1] += gy * fields[j, c]
+                            fgrad[k, c, 2] += gz * fields[j, c]
         wsum[k] = ws

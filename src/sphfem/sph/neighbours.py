@@ -3,7 +3,7 @@
 The domain box is cut into cubic cells of edge 2h (the kernel support). Particles are sorted by cell
 (a counting sort, O(N)), so that the particles of one cell are contiguous and the cells of one row along x
 are contiguous too: a particle's neighbours are then 3 (2-D) or 9 (3-D) contiguous index ranges, which the
-pair loops in :mod:`sphfem.sph.terms` walk without storing a neighbour list (no capacity to overflow, and
+pair loops in :mod:`sphfem.sph.terms` walk (:func:`segment`) without storing a neighbour list (no capacity to overflow, and
 no memory per pair).
 
 Positions are always stored with 3 components; 2-D runs have z = 0 and one cell layer in z.
@@ -119,6 +119,32 @@ def x_segment(s, cx, row, offsets, g):
 
 
 @nb.njit(cache=True, inline="always")
+def n_segments(g) -> int:
+    """How many index ranges :func:`segment` cuts the neighbours of a cell into: 3 rows along z times 3 along y,
+    each 1 range (3 when x is periodic); in 2-D the rows above and below are empty."""
+    return 9 * x_segments(g)
+
+
+@nb.njit(cache=True, inline="always")
+def segment(k, cx, cy, cz, offsets, g):
+    """The k-th index range [j0, j1) of the particles in the cells around cell (cx, cy, cz) (itself included) and
+    the shift (sx, sy, sz) of their periodic images; empty where those cells lie outside a non-periodic grid.
+
+    The one cell walk of every pair loop (the pair pass, neighbour lists, kernel sums at points), on both targets:
+    ``for k in range(n_segments(g)): j0, j1, sx, sy, sz = segment(k, ...); for j in range(j0, j1): ...``.
+    The ranges go along z, then y, then x, so every loop sums its neighbours in one order.
+    """
+    nxs = x_segments(g)
+    r = k // nxs
+    z, sz, okz = axis_cell(cz + r // 3 - 1, 2, g)
+    y, sy, oky = axis_cell(cy + r % 3 - 1, 1, g)
+    if not (okz and oky):
+        return 0, 0, 0.0, 0.0, 0.0
+    j0, j1, sx = x_segment(k % nxs, cx, g.dims[0] * (y + g.dims[1] * z), offsets, g)
+    return j0, j1, sx, sy, sz
+
+
+@nb.njit(cache=True, inline="always")
 def cell_wet(c, fluid, offsets, wet):
     """wet[c] = 1 where cell c holds a fluid particle, else 0 (particles sorted by cell, ``offsets``)."""
     w = 0
@@ -212,31 +238,21 @@ def walk_pairs(pos, fluid, offsets, g, radius, start, out, counts):
     """
     r2max = radius * radius
     fill = start.shape[0] > 0
-    nxs = x_segments(g)
     for i in nb.prange(pos.shape[0]):
         cx, cy, cz = cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
         k = start[i] if fill else 0
-        for oz in range(-1, 2):
-            z, sz, okz = axis_cell(cz + oz, 2, g)
-            if not okz:
-                continue
-            for oy in range(-1, 2):
-                y, sy, oky = axis_cell(cy + oy, 1, g)
-                if not oky:
+        for k_seg in range(n_segments(g)):
+            j0, j1, sx, sy, sz = segment(k_seg, cx, cy, cz, offsets, g)
+            for j in range(j0, j1):
+                if j == i or (fluid[i] == 0 and fluid[j] == 0):
                     continue
-                row = g.dims[0] * (y + g.dims[1] * z)
-                for seg in range(nxs):
-                    j0, j1, sx = x_segment(seg, cx, row, offsets, g)
-                    for j in range(j0, j1):
-                        if j == i or (fluid[i] == 0 and fluid[j] == 0):
-                            continue
-                        d0 = pos[i, 0] - pos[j, 0] - sx
-                        d1 = pos[i, 1] - pos[j, 1] - sy
-                        d2 = pos[i, 2] - pos[j, 2] - sz
-                        if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
-                            if fill:
-                                out[k] = j
-                            k += 1
+                d0 = pos[i, 0] - pos[j, 0] - sx
+                d1 = pos[i, 1] - pos[j, 1] - sy
+                d2 = pos[i, 2] - pos[j, 2] - sz
+                if d0 * d0 + d1 * d1 + d2 * d2 < r2max:
+                    if fill:
+                        out[k] = j
+                    k += 1
         if not fill:
             counts[i] = k
 

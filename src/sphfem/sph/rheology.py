@@ -58,17 +58,10 @@ def effective_viscosity(law: int, gd: float, mu0: float, K: float, n: float, tau
 
 @nb.njit(cache=True, parallel=True)
 def update_viscosity(gdot, fluid, phase, law, prm, rho0, mu):
-    """mu[i] = mu(gdot[i]) for fluid particles by the law of their phase; returns the largest mu / rho0 (m^2/s,
-    for the viscous time step).
-
-    ``law`` (n_phases,) law ids, ``prm`` (n_phases, 6) [mu0, K, n, tau_y, m, mu_max], ``rho0`` (n_phases,) kg/m^3
-    (:func:`sphfem.sph.materials.phase_tables`).
-    """
+    """:func:`particle_viscosity` of every particle (the CPU driver; the CUDA one is :mod:`sphfem.sph.gpu`);
+    returns the largest mu / rho0 (m^2/s, for the viscous time step)."""
     for i in nb.prange(gdot.shape[0]):
-        if fluid[i] == 1:
-            k = phase[i]
-            mu[i] = effective_viscosity(law[k], gdot[i], prm[k, 0], prm[k, 1], prm[k, 2], prm[k, 3], prm[k, 4],
-                                        prm[k, 5])
+        particle_viscosity(i, gdot, fluid, phase, law, prm, rho0, mu)
     top = 0.0
     for i in range(gdot.shape[0]):
         if fluid[i] == 1:
@@ -76,3 +69,18 @@ def update_viscosity(gdot, fluid, phase, law, prm, rho0, mu):
             if nu > top:
                 top = nu
     return top
+
+
+@nb.njit(cache=True, inline="always")
+def particle_viscosity(i, gdot, fluid, phase, law, prm, rho0, mu) -> float:
+    """mu[i] = mu(gdot[i]) for a fluid particle by the law of its phase; returns its mu / rho0 (0 for boundary
+    particles).
+
+    ``law`` (n_phases,) law ids, ``prm`` (n_phases, 6) [mu0, K, n, tau_y, m, mu_max], ``rho0`` (n_phases,) kg/m^3
+    (:func:`sphfem.sph.materials.phase_tables`).
+    """
+    if fluid[i] != 1:
+        return 0.0
+    k = phase[i]
+    mu[i] = effective_viscosity(law[k], gdot[i], prm[k, 0], prm[k, 1], prm[k, 2], prm[k, 3], prm[k, 4], prm[k, 5])
+    return mu[i] / rho0[k]

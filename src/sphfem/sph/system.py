@@ -434,7 +434,7 @@ class FluidSystem:
 
     def _step_device(self, dt: float, t_new: float) -> None:
         """:meth:`step` on the GPU: the same parts in the same order; removals, sources, the mirror / mDBC wall
-        update, the rheology update and the movers' rows run on the host copy (:mod:`sphfem.sph.gpu`)."""
+        update and the movers' rows run on the host copy (:mod:`sphfem.sph.gpu`)."""
         gpu = self._gpu
         d = self.derived
         ph = self.case.physics
@@ -465,10 +465,7 @@ class FluidSystem:
             gpu.host_current = False
         gpu.rates(self.params)
         if self._rheology:
-            s = self.state
-            self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)
-            gpu.upload(s, self._surf)
-            gpu.host_current = False
+            self._nu = gpu.viscosity(self._law, self._law_prm)
         v2, a2 = gpu.kick(dt)
         vmax, amax = math.sqrt(v2), math.sqrt(a2)
         if not (math.isfinite(vmax) and math.isfinite(amax)):

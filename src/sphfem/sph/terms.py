@@ -66,7 +66,7 @@ import numba as nb
 from ..state import INTERIOR, NEAR_SURFACE, SPRAY, SURFACE
 from .integrator import FASTMATH
 from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
-from .neighbours import axis_cell, cell_of, near_wet, x_segment, x_segments
+from .neighbours import cell_of, n_segments, near_wet, segment
 
 SHIFT_R = 0.2  # Sun et al. (2017): the anti-clumping term R (W_ij / W(dx))^n, n = 4
 RIEMANN_LIMITER = 3.0  # Zhang, Hu & Adams (2017): beta = min(3 max(U_L - U_R, 0), c0)
@@ -135,7 +135,6 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     kid = prm.kernel
     diff_coef = 2.0 * prm.delta * h * prm.c0
     inv_c2 = 1.0 / (prm.c0 * prm.c0)
-    nxs = x_segments(g)
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
     rhoi = rho[i]
@@ -175,115 +174,106 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     divr = 0.0
     near = False
     do_shift = prm.shifting and fi == 1
-    for oz in range(-1, 2):
-        z, sz, okz = axis_cell(cz + oz, 2, g)
-        if not okz:
-            continue
-        for oy in range(-1, 2):
-            y, sy, oky = axis_cell(cy + oy, 1, g)
-            if not oky:
+    for k_seg in range(n_segments(g)):
+        j0, j1, sx, sy, sz = segment(k_seg, cx, cy, cz, offsets, g)
+        for j in range(j0, j1):
+            fj = fluid[j]
+            if fi == 0 and fj == 0:
                 continue
-            row = g.dims[0] * (y + g.dims[1] * z)
-            for seg in range(nxs):
-                j0, j1, sx = x_segment(seg, cx, row, offsets, g)
-                for j in range(j0, j1):
-                    fj = fluid[j]
-                    if fi == 0 and fj == 0:
-                        continue
-                    dx = xi - pos[j, 0] - sx
-                    dy = yi - pos[j, 1] - sy
-                    dz = zi - pos[j, 2] - sz
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 >= supp2 or j == i:
-                        continue
-                    r = math.sqrt(r2)
-                    f = kernel_f(kid, r, h, dim)
-                    du = ui - vel[j, 0]
-                    dv = vi - vel[j, 1]
-                    dw = wi - vel[j, 2]
-                    vdotr = du * dx + dv * dy + dw * dz
-                    rhoj = rho[j]
-                    mj = mass[j]
-                    vj = mj / rhoj
-                    cont += vj * vdotr * f
-                    if fi == 1:
-                        if do_shift:
-                            wr = kernel_w(kid, r, h, dim) / prm.w_dx
-                            wr2 = wr * wr
-                            sw = vj * f * (1.0 + SHIFT_R * wr2 * wr2)
-                            sgx += sw * dx
-                            sgy += sw * dy
-                            sgz += sw * dz
-                        cw = vj * f
-                        cgx += cw * dx
-                        cgy += cw * dy
-                        cgz += cw * dz
-                        divr -= cw * r2
-                        if fj == 1 and surf_last[j] == SURFACE:
-                            near = True
-                    if fi == 1 and fj == 1 and diff_coef > 0.0 and phase[j] == ki:
-                        drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                        diff -= ((rhoj - rhoi) - drh) * f * vj
-                    if fi == fj:
-                        coef = (pi + p[j]) / (rhoi * rhoj)
-                    else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
-                        coef = (max(pi, 0.0) + max(p[j], 0.0)) / (rhoi * rhoj)
-                    if prm.riemann and fi == 1 and fj == 1:
-                        # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
-                        # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
-                        rho_bar = 0.5 * (rhoi + rhoj)
-                        dun = -vdotr / r
-                        beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
-                        coef += beta * rho_bar * dun / (rhoi * rhoj)
-                        # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
-                        # hydrostatic part
-                        dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                        cont += vj * dph * f * r / (rho_bar * prm.c0)
-                    if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
-                        mu_ij = h * vdotr / (r2 + eta2)
-                        coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
-                    if prm.viscosity != ARTIFICIAL:
-                        # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
-                        # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
-                        k = face[j] if fj == 0 else face[i]
-                        if fi != fj and k >= 0:
-                            n0, n1, n2, c = faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3]
-                            # signed distances to the face; j's position is its periodic image (shifted)
-                            ni = n0 * xi + n1 * yi + n2 * zi - c
-                            nj = n0 * (pos[j, 0] + sx) + n1 * (pos[j, 1] + sy) + n2 * (pos[j, 2] + sz) - c
-                            d_f, d_w = (ni, -nj) if fj == 0 else (nj, -ni)
-                            beta = 1.0 + d_w / max(d_f, D_FLOOR * h)
-                            du *= beta
-                            dv *= beta
-                            dw *= beta
-                        # wall particles take the fluid particle's viscosity
-                        if fi == 1 and fj == 1:
-                            muj = mu[j]
-                            mu_sum = 4.0 * mui * muj / (mui + muj) if mui + muj > 0.0 else 0.0
-                        else:
-                            mu_sum = 2.0 * (mui if fi == 1 else mu[j])
-                        if kid == MULLER:
-                            lam = -0.5 * mu_sum * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
-                        else:
-                            lam = mu_sum / (rhoi * rhoj) * f * r2 / (r2 + eta2)
-                        # velocity gradient (v_j - v_i) (x) grad_i W: du is v_i - v_j, grad_i W = f (dx, dy, dz)
-                        w = -vj * f
-                        l00 += w * du * dx
-                        l01 += w * du * dy
-                        l02 += w * du * dz
-                        l10 += w * dv * dx
-                        l11 += w * dv * dy
-                        l12 += w * dv * dz
-                        l20 += w * dw * dx
-                        l21 += w * dw * dy
-                        l22 += w * dw * dz
-                        ax += mj * lam * du
-                        ay += mj * lam * dv
-                        az += mj * lam * dw
-                    s = mj * coef * f
-                    ax -= s * dx
-                    ay -= s * dy
-                    az -= s * dz
+            dx = xi - pos[j, 0] - sx
+            dy = yi - pos[j, 1] - sy
+            dz = zi - pos[j, 2] - sz
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= supp2 or j == i:
+                continue
+            r = math.sqrt(r2)
+            f = kernel_f(kid, r, h, dim)
+            du = ui - vel[j, 0]
+            dv = vi - vel[j, 1]
+            dw = wi - vel[j, 2]
+            vdotr = du * dx + dv * dy + dw * dz
+            rhoj = rho[j]
+            mj = mass[j]
+            vj = mj / rhoj
+            cont += vj * vdotr * f
+            if fi == 1:
+                if do_shift:
+                    wr = kernel_w(kid, r, h, dim) / prm.w_dx
+                    wr2 = wr * wr
+                    sw = vj * f * (1.0 + SHIFT_R * wr2 * wr2)
+                    sgx += sw * dx
+                    sgy += sw * dy
+                    sgz += sw * dz
+                cw = vj * f
+                cgx += cw * dx
+                cgy += cw * dy
+                cgz += cw * dz
+                divr -= cw * r2
+                if fj == 1 and surf_last[j] == SURFACE:
+                    near = True
+            if fi == 1 and fj == 1 and diff_coef > 0.0 and phase[j] == ki:
+                drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                diff -= ((rhoj - rhoi) - drh) * f * vj
+            if fi == fj:
+                coef = (pi + p[j]) / (rhoi * rhoj)
+            else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
+                coef = (max(pi, 0.0) + max(p[j], 0.0)) / (rhoi * rhoj)
+            if prm.riemann and fi == 1 and fj == 1:
+                # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
+                # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
+                rho_bar = 0.5 * (rhoi + rhoj)
+                dun = -vdotr / r
+                beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
+                coef += beta * rho_bar * dun / (rhoi * rhoj)
+                # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
+                # hydrostatic part
+                dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                cont += vj * dph * f * r / (rho_bar * prm.c0)
+            if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
+                mu_ij = h * vdotr / (r2 + eta2)
+                coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
+            if prm.viscosity != ARTIFICIAL:
+                # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
+                # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
+                k = face[j] if fj == 0 else face[i]
+                if fi != fj and k >= 0:
+                    n0, n1, n2, c = faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3]
+                    # signed distances to the face; j's position is its periodic image (shifted)
+                    ni = n0 * xi + n1 * yi + n2 * zi - c
+                    nj = n0 * (pos[j, 0] + sx) + n1 * (pos[j, 1] + sy) + n2 * (pos[j, 2] + sz) - c
+                    d_f, d_w = (ni, -nj) if fj == 0 else (nj, -ni)
+                    beta = 1.0 + d_w / max(d_f, D_FLOOR * h)
+                    du *= beta
+                    dv *= beta
+                    dw *= beta
+                # wall particles take the fluid particle's viscosity
+                if fi == 1 and fj == 1:
+                    muj = mu[j]
+                    mu_sum = 4.0 * mui * muj / (mui + muj) if mui + muj > 0.0 else 0.0
+                else:
+                    mu_sum = 2.0 * (mui if fi == 1 else mu[j])
+                if kid == MULLER:
+                    lam = -0.5 * mu_sum * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+                else:
+                    lam = mu_sum / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                # velocity gradient (v_j - v_i) (x) grad_i W: du is v_i - v_j, grad_i W = f (dx, dy, dz)
+                w = -vj * f
+                l00 += w * du * dx
+                l01 += w * du * dy
+                l02 += w * du * dz
+                l10 += w * dv * dx
+                l11 += w * dv * dy
+                l12 += w * dv * dz
+                l20 += w * dw * dx
+                l21 += w * dw * dy
+                l22 += w * dw * dz
+                ax += mj * lam * du
+                ay += mj * lam * dv
+                az += mj * lam * dw
+            s = mj * coef * f
+            ax -= s * dx
+            ay -= s * dy
+            az -= s * dz
     drho[i] = rhoi * cont + diff_coef * diff
     if fi == 1:
         cls = INTERIOR
