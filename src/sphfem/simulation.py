@@ -190,8 +190,9 @@ class Simulation:
         t_new = self.t + dt
         clock = time.perf_counter
         t0 = clock()
+        coupled = self.fluid.coupling_state() if self.couplings else None
         for c in self.couplings:
-            c.forces_to_nodes(self.fluid.state)
+            c.forces_to_nodes(coupled)
         t1 = clock()
         for body in self.solids:
             n = max(1, math.ceil(dt / body.dt_next * (1 - 1e-12)))
@@ -206,8 +207,11 @@ class Simulation:
             self.bodies.step(dt, self.t, 0.5 * (self.dt_prev + dt) / dt if self.fluid is not None else 1.0)
         self.dt_prev = dt
         t2 = clock()
-        for c in self.couplings:
-            c.move_particles(self.fluid.state, dt)
+        if self.couplings:
+            coupled = self.fluid.coupling_state()
+            for c in self.couplings:
+                c.move_particles(coupled, dt)
+            self.fluid.coupling_done()
         t3 = clock()
         if self.fluid is not None:
             self.fluid.step(dt, t_new)

@@ -95,6 +95,19 @@ def test_cuda_run_writes_the_cpu_probes(tmp_path):
     assert json.loads((tmp_path / "cuda" / "summary.json").read_text())["device"] == "numba CUDA simulator"
 
 
+@pytest.mark.parametrize("case, overrides", [
+    ("floating_box_2d.toml", ["particles.dx=0.04"]),  # a rigid body
+    ("dam_break_elastic_plate_2d.toml", []),  # an FEM plate
+])
+def test_couplings_copy_only_their_rows(case, overrides):
+    """Between outputs a coupled run copies only the couplings' rows and three numbers per step, far less than the
+    state: the two full copies a step would otherwise cost."""
+    cpu, gpu = assert_same(CASES / case, *overrides, steps=6)
+    s = gpu.fluid.state  # (this read copies the state once)
+    per_step = (gpu.fluid.summary()["device_copied_bytes"] - 2 * s.nbytes) / 6
+    assert per_step < 0.1 * s.nbytes, (per_step, s.nbytes)
+
+
 def _without_simulator(code: str) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, env=env)

@@ -12,9 +12,10 @@ them. What differs between the targets is how particles are walked and what a GP
 * the largest speed and acceleration reduced on the device (a block reduction, one atomic per block); only these
   two numbers and the count of flagged particles come back each step.
 
-The non-Newtonian viscosity update runs there too (:func:`sphfem.sph.rheology.particle_viscosity`).
-Everything else (output, probes, couplings, sources, removals, the mirror / mDBC wall update) works on the host
-copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
+The non-Newtonian viscosity update runs there too (:func:`sphfem.sph.rheology.particle_viscosity`). The FEM and
+rigid-body couplings exchange only their own boundary particles' rows (what they read: acceleration, mass,
+position, velocity; what they write: position, velocity). Everything else (output, probes, sources, removals,
+the mirror / mDBC wall update) works on the host copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
 on demand (see :class:`sphfem.sph.system.FluidSystem`).
 
 On numba's CUDA simulator (``NUMBA_ENABLE_CUDASIM=1``, for tests without a GPU) the kernels run as Python
@@ -210,6 +211,38 @@ def _k_wet(fluid, offsets, wet):
         _cell_wet(c, fluid, offsets, wet)
 
 
+def _k_row_of_pid(pid, row_of_pid):
+    """row_of_pid[pid] = row for the ids it covers (the movers' ids; later ones, from sources, are not movers)."""
+    for i in range(cuda.grid(1), pid.shape[0], cuda.gridsize(1)):
+        if pid[i] < row_of_pid.shape[0]:
+            row_of_pid[pid[i]] = i
+
+
+def _k_rows_of(pids, row_of_pid, rows):
+    for k in range(cuda.grid(1), pids.shape[0], cuda.gridsize(1)):
+        rows[k] = row_of_pid[pids[k]]
+
+
+def _k_take_rows(rows, acc, mass, pos, vel, out):
+    """out[k] = (acc, mass, pos, vel) of particle rows[k]: what a coupling reads of its boundary particles."""
+    for k in range(cuda.grid(1), rows.shape[0], cuda.gridsize(1)):
+        i = rows[k]
+        for d in range(3):
+            out[k, d] = acc[i, d]
+            out[k, 4 + d] = pos[i, d]
+            out[k, 7 + d] = vel[i, d]
+        out[k, 3] = mass[i]
+
+
+def _k_put_rows(rows, buf, pos, vel):
+    """(pos, vel) of particle rows[k] = buf[k]: what a coupling writes of its boundary particles."""
+    for k in range(cuda.grid(1), rows.shape[0], cuda.gridsize(1)):
+        i = rows[k]
+        for d in range(3):
+            pos[i, d] = buf[k, d]
+            vel[i, d] = buf[k, 3 + d]
+
+
 def _k_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho, gdot,
              shift, surf_last, surf):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
@@ -271,7 +304,8 @@ def _k_viscosity(gdot, fluid, phase, law, prm, rho0, mu, top):
         cuda.atomic.nanmax(top, 0, s[0])
 
 
-KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick", "viscosity")
+KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick", "viscosity",
+           "row_of_pid", "rows_of", "take_rows", "put_rows")
 _compiled: dict = {}
 
 
@@ -317,10 +351,13 @@ class DeviceFluid:
         self.spare: dict = {}
         self.device_current = False  # the device arrays hold the newest state
         self.host_current = True  # the host copy does
+        self.n_movers = 0  # particles the couplings move (set_movers)
+        self.copied = 0  # bytes copied between host and device so far
 
     # -- host <-> device -------------------------------------------------------------------------------------
     def upload(self, state: Particles, surf_last: np.ndarray) -> None:
         """The host state onto the device (into the arrays there when the particle count has not changed)."""
+        self.copied += state.nbytes + surf_last.nbytes
         if state.n != self.n:
             self.n = state.n
             self.a = {name: cuda.to_device(np.ascontiguousarray(getattr(state, name))) for name in FIELDS}
@@ -341,11 +378,50 @@ class DeviceFluid:
         offsets into ``offsets``."""
         self.offsets.copy_to_host(offsets)
         self.host_current = True
+        self.copied += offsets.nbytes + sum(self.a[name].nbytes for name in FIELDS) + self.surf_last.nbytes
         return Particles(**{name: self.a[name].copy_to_host() for name in FIELDS}), self.surf_last.copy_to_host()
 
     def field(self, name: str) -> np.ndarray:
         """One array of the device state, copied to the host (the flags of the last drift: ``flag``)."""
-        return (self.flag if name == "flag" else self.a[name]).copy_to_host()
+        out = (self.flag if name == "flag" else self.a[name]).copy_to_host()
+        self.copied += out.nbytes
+        return out
+
+    def set_movers(self, pids: np.ndarray, n_pid: int) -> None:
+        """The particle ids the couplings move, in the order of their compact host copy (:meth:`take_rows`);
+        ``n_pid`` bounds every particle id."""
+        self.mover_pids = cuda.to_device(np.ascontiguousarray(pids, dtype=np.int64))
+        self.n_movers = len(pids)
+        self._row_of_pid = cuda.device_array(max(n_pid, 1), dtype=np.int64)
+        self._rows = cuda.device_array(self.n_movers, dtype=np.int64)
+        self._row_buf = cuda.device_array((self.n_movers, 10), dtype=np.float64)
+
+    def locate_movers(self) -> None:
+        """The movers' rows in the sorted order, on the device (after each sort)."""
+        if self.n_movers:
+            _launch("row_of_pid", self.n, self.a["pid"], self._row_of_pid)
+            _launch("rows_of", self.n_movers, self.mover_pids, self._row_of_pid, self._rows)
+
+    def take_rows(self, compact: Particles) -> None:
+        """acc, mass, pos and vel of the movers (in :meth:`set_movers`' order) into the host ``compact`` state."""
+        if self.n_movers == 0:
+            return
+        _launch("take_rows", self.n_movers, self._rows, self.a["acc"], self.a["mass"], self.a["pos"], self.a["vel"],
+                self._row_buf)
+        buf = self._row_buf.copy_to_host()
+        self.copied += buf.nbytes
+        compact.acc[:] = buf[:, 0:3]
+        compact.mass[:] = buf[:, 3]
+        compact.pos[:] = buf[:, 4:7]
+        compact.vel[:] = buf[:, 7:10]
+
+    def put_rows(self, compact: Particles) -> None:
+        """pos and vel of the movers from the host ``compact`` state onto the device."""
+        if self.n_movers == 0:
+            return
+        buf = np.ascontiguousarray(np.concatenate([compact.pos, compact.vel], axis=1))
+        self.copied += buf.nbytes
+        _launch("put_rows", self.n_movers, self._rows, cuda.to_device(buf), self.a["pos"], self.a["vel"])
 
     # -- the step's parts ------------------------------------------------------------------------------------
     def sort(self) -> None:
@@ -421,6 +497,10 @@ def kernel_args(fluid) -> dict[str, tuple]:
                        fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, 0.5, 1.5,
                        a["surf"], a["shift"], 1.0, 1.0, a["surf"], True, index[:1]),
         "kick": (a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], 1.0, fluid._rho0, np.zeros(2)),
+        "row_of_pid": (a["pid"], index),
+        "rows_of": (index, index, index),
+        "take_rows": (index, a["acc"], a["mass"], a["pos"], a["vel"], np.zeros((2, 10))),
+        "put_rows": (index, np.zeros((2, 6)), a["pos"], a["vel"]),
         "viscosity": (a["gdot"], a["fluid"], a["phase"], fluid._law, fluid._law_prm, fluid._rho0, a["mu"],
                       np.zeros(2)),
     }

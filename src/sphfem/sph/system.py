@@ -284,10 +284,50 @@ class FluidSystem:
         vmax, amax = self._maxima_after_kick(0.0)
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, case.time.cfl, self._nu)
         self.vmax, self.amax = vmax, amax
+        self._compact_out = False
         if case.compute.device == "cuda":
             from .gpu import DeviceFluid
 
             self._gpu = DeviceFluid(self._grid_args, self._rho0, self._faces, d.domain_lo, self._limit_hi, d.periodic)
+            # the couplings' particles in a compact host copy, in a fixed order (their ids never change)
+            pids = np.concatenate([c.pids for c in self.movers]) if self.movers else np.zeros(0, np.int64)
+            self._gpu.set_movers(pids, self._next_pid)
+            self._compact_row = np.zeros(self._next_pid, dtype=np.int64)
+            self._compact_row[pids] = np.arange(len(pids))
+            m = len(pids)
+            self._compact = Particles(**{f.name: np.zeros((m,) + getattr(self.state, f.name).shape[1:],
+                                                          getattr(self.state, f.name).dtype) for f in fields(Particles)})
+
+    def coupling_state(self) -> Particles:
+        """The particles as the couplings see them (:attr:`state` on the CPU). On the GPU backend, while the
+        device holds the newest state, a compact host copy of the couplings' boundary particles only
+        (acceleration, mass, position, velocity), their rows located in it; hand it back with
+        :meth:`coupling_done` after moving them."""
+        gpu = self._gpu
+        if self._compact_out and not gpu.host_current:  # taken this step already (the forces, then the motion)
+            return self._compact
+        self._compact_out = gpu is not None and not gpu.host_current and gpu.n_movers > 0
+        if not self._compact_out:
+            s = self.state
+            if gpu is not None:
+                self._locate(s)
+            return s
+        gpu.take_rows(self._compact)
+        for c in self.movers:
+            c.locate(self._compact_row)
+        return self._compact
+
+    def coupling_done(self) -> None:
+        """The couplings have moved their particles in :meth:`coupling_state`: onto the device (GPU backend)."""
+        if self._compact_out:
+            self._gpu.put_rows(self._compact)
+            self._compact_out = False
+
+    def _locate(self, s: Particles) -> None:
+        """The movers' rows in the full state ``s``."""
+        self._row_of_pid[s.pid] = np.arange(s.n)
+        for c in self.movers:
+            c.locate(self._row_of_pid)
 
     # -- the particle state, wherever it is current -----------------------------------------------------------
     @property
@@ -453,13 +493,10 @@ class FluidSystem:
             gpu.upload(self._state, self._surf)
         gpu.host_current = False
         gpu.sort()
-        if self.movers:
-            pid = gpu.field("pid")
-            self._row_of_pid[pid] = np.arange(pid.shape[0])
-            for c in self.movers:
-                c.locate(self._row_of_pid)
+        gpu.locate_movers()
         if self.walls is not None:
             s = self.state
+            self._locate(s)  # the mDBC ghosts of the movers read this full copy
             self.walls.update(s, self.cells, self.params.kernel, d.h, everywhere=not self._rated)
             gpu.upload(s, self._surf)
             gpu.host_current = False
@@ -544,6 +581,7 @@ class FluidSystem:
             "created_mass": sum(c[1] for c in self.created.values()),
             "sources": {name: {"particles": c[0], "mass": c[1]} for name, c in self.created.items()},
             "materials": [m.describe() for m in self.materials],
+            **({"device_copied_bytes": self._gpu.copied} if self._gpu is not None else {}),
         }
 
     def resolved(self) -> dict:
