@@ -154,6 +154,10 @@ def test_missing_file_and_bad_override(tmp_path):
     assert res.returncode == 2 and "time.cfl = 2" in res.stderr and len(res.stderr.strip().splitlines()) == 1
     res = run_cli("check", str(path), "--set", "time")
     assert res.returncode == 2 and "expected KEY=VALUE" in res.stderr
+    # a list index written the Python way names the key (it once made an internal error)
+    res = run_cli("check", str(path), "--set", "fluid[0].max=[0.1, 0.1]")
+    assert res.returncode == 2 and "fluid[0]: unknown section" in res.stderr, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
 
 
 def test_good_case_checks(tmp_path):

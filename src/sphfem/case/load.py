@@ -59,8 +59,11 @@ def _flatten(annotation) -> list:
 
 
 def _describe(err: dict) -> str:
-    # pydantic puts the union member or function name in the location; drop those parts
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
+    # pydantic puts the union member or function name in the location; drop those parts (never the last: that is
+    # the user's own key, which may hold any character, e.g. an unknown "body[1]")
+    raw = err["loc"]
+    loc = tuple(p for k, p in enumerate(raw) if k == len(raw) - 1
+                or not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
     key = _loc(loc) or "case"
     kind = err["type"]
     value = err.get("input")
