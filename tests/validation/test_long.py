@@ -169,3 +169,25 @@ def test_settling_disc():
     m = metrics("settling_disc")
     assert m["reynolds"] < 1.0
     assert abs(m["speed_rel_err"]) < 0.05
+
+
+def test_boulder_strikes_the_paper_obstacle(tmp_path):
+    """Issue 13: the paper's obstacle struck by a boulder, the contact force reported apart from the fluid force
+    (cases/boulder_dam_break_3d.toml at dx = 0.04 m, 0.8 s, 2.5 minutes). Measured: the boulder in front of the
+    obstacle is thrown at it at 1.0 m/s and strikes at 0.6 s (contact force 437 N in the 5 ms probe row), then
+    the flow holds it there (about 70 N); the water's force peaks at 349 N at 0.41 s."""
+    import numpy as np
+
+    from sphfem.case import load_case
+    from sphfem.simulation import Simulation
+    from tests.conftest import CASES, read_probes
+
+    case = load_case(CASES / "boulder_dam_break_3d.toml", ["particles.dx=0.04", "time.end=0.8", "output.vtk=false"])
+    sim = Simulation(case, tmp_path / "run")
+    assert sim.run()["status"] == "completed"
+    p = read_probes(tmp_path / "run" / "probes.csv")
+    face, radius = case.obstacle[0].min[0], 0.075
+    touching = p["boulder2_x"] + radius >= face - 0.5 * case.particles.dx
+    assert touching[-1] and np.any(p["C_obstacle_x"][touching] > 100.0)
+    assert np.all(p["C_obstacle_x"][~touching] == 0.0)  # no contact before it arrives: the columns are apart
+    assert p["F_obstacle_x"].max() > 100.0
