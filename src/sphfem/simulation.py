@@ -216,7 +216,7 @@ class Simulation:
         if self.fluid is not None:
             self.fluid.step(dt, t_new)
             if self.probes.logging:
-                self.probes.log(self.fluid.state, self.fluid.cells, t_new, dt)
+                self.probes.log(self.fluid.view(), self.fluid.cells, t_new, dt)
         t4 = clock()
         self.timing["transfer"] += (t1 - t0) + (t3 - t2)
         self.timing["solids"] += tb - t1
@@ -236,14 +236,14 @@ class Simulation:
             hook(self)
 
     def sample(self) -> list[float]:
-        fluid_values = self.probes.sample(self.fluid.state, self.fluid.cells) if self.fluid is not None else []
+        fluid_values = self.probes.sample(self.fluid.view(), self.fluid.cells) if self.fluid is not None else []
         return sample_probes(self.t, self.case, fluid_values, self.solids, self.bodies)
 
     def _sample_rows(self) -> None:
         """A row of probes.csv and of design.csv at the current time."""
         self.probe_rows.append(self.sample())
         if self.design is not None:
-            self.design.sample(self.t, self.fluid.state, self.fluid.derived.rho0)
+            self.design.sample(self.t, self.fluid.view(), self.fluid.derived.rho0)
 
     def _design_tracker(self) -> DesignTracker | None:
         """Design numbers of every obstacle and solid of a fluid case (:mod:`sphfem.io.design`)."""
@@ -403,7 +403,7 @@ class Simulation:
             rates.record(rates.fem_key(threads), self.element_steps / self.timing["solids"])
 
     def summary(self, status: str, wall_s: float, compile_s: float, loop_s: float, loop_steps: int) -> dict:
-        n = self.fluid.state.n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids) + (
+        n = self.fluid.view().n if self.fluid is not None else sum(len(b.mesh.points) for b in self.solids) + (
             len(self.bodies.bodies) if self.bodies is not None else 0)
         rate = n * loop_steps / loop_s if loop_s > 0 and loop_steps > 0 else 0.0
         out = {"status": status}

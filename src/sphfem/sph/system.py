@@ -301,26 +301,26 @@ class FluidSystem:
     def coupling_state(self) -> Particles:
         """The particles as the couplings see them (:attr:`state` on the CPU). On the GPU backend, while the
         device holds the newest state, a compact host copy of the couplings' boundary particles only
-        (acceleration, mass, position, velocity), their rows located in it; hand it back with
+        (acceleration, mass, position, velocity; taken once a step), their rows located in it; hand it back with
         :meth:`coupling_done` after moving them."""
         gpu = self._gpu
-        if self._compact_out and not gpu.host_current:  # taken this step already (the forces, then the motion)
-            return self._compact
-        self._compact_out = gpu is not None and not gpu.host_current and gpu.n_movers > 0
-        if not self._compact_out:
+        if gpu is None or gpu.n_movers == 0 or not gpu.device_current:
             s = self.state
             if gpu is not None:
                 self._locate(s)
             return s
-        gpu.take_rows(self._compact)
-        for c in self.movers:
-            c.locate(self._compact_row)
+        if not self._compact_out:
+            gpu.take_rows(self._compact)
+            for c in self.movers:
+                c.locate(self._compact_row)
+            self._compact_out = True
         return self._compact
 
     def coupling_done(self) -> None:
         """The couplings have moved their particles in :meth:`coupling_state`: onto the device (GPU backend)."""
         if self._compact_out:
             self._gpu.put_rows(self._compact)
+            self._gpu.host_current = False  # the host copy has not these moves
             self._compact_out = False
 
     def _locate(self, s: Particles) -> None:
@@ -347,6 +347,14 @@ class FluidSystem:
         if self._gpu is not None:
             self._gpu.device_current = False
             self._gpu.host_current = True
+
+    def view(self) -> Particles:
+        """The particles for reading only (probes, output, checkpoints): on the GPU backend the host copy, brought
+        up to date when it is behind, while the device keeps the state (nothing is uploaded again)."""
+        gpu = self._gpu
+        if gpu is not None and not gpu.host_current:
+            self._state, self._surf = gpu.download(self.cells.offsets)
+        return self._state
 
     # -- the building blocks of a step -------------------------------------------------------------
     def _sort(self) -> None:
@@ -513,7 +521,7 @@ class FluidSystem:
     # -- checkpoint ----------------------------------------------------------------------------------
     def checkpoint(self) -> dict:
         """Everything a resumed run needs to continue bit for bit (the rest is rebuilt from the case)."""
-        s = self.state
+        s = self.view()
         names = list(self.created)
         return {
             "particles": {f.name: getattr(s, f.name) for f in fields(s)},
@@ -551,7 +559,7 @@ class FluidSystem:
     # -- output ------------------------------------------------------------------------------------
     def parts(self) -> list[tuple[str, np.ndarray, dict, dict]]:
         """(name, points, point_data, cell_data) for the VTK snapshot."""
-        s = self.state
+        s = self.view()
         out = []
         for part, sel in (("fluid", s.fluid == FLUID), ("boundary", s.fluid == BOUNDARY)):
             data = {"velocity": s.vel[sel], "density": s.rho[sel], "pressure": s.p[sel], "id": s.pid[sel],
@@ -565,7 +573,7 @@ class FluidSystem:
         return out
 
     def summary(self) -> dict:
-        s = self.state
+        s = self.view()
         return {
             "n_fluid": int(np.sum(s.fluid == FLUID)),
             "n_boundary": int(np.sum(s.fluid == BOUNDARY)),
