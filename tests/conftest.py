@@ -7,6 +7,9 @@ import pytest
 # the GPU backend's tests run its kernels on numba's CUDA simulator (set before numba.cuda is first imported);
 # the tests marked gpu run the real device in a subprocess of their own
 os.environ.setdefault("NUMBA_ENABLE_CUDASIM", "1")
+# with pytest-xdist each worker is one process: one numba thread each keeps the cores from being oversubscribed
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"
