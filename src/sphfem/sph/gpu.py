@@ -14,9 +14,10 @@ them. What differs between the targets is how particles are walked and what a GP
 
 The non-Newtonian viscosity update runs there too (:func:`sphfem.sph.rheology.particle_viscosity`). The FEM and
 rigid-body couplings exchange only their own boundary particles' rows (what they read: acceleration, mass,
-position, velocity; what they write: position, velocity). Everything else (output, probes, sources, removals,
-the mirror / mDBC wall update) works on the host copy: :class:`DeviceFluid` tracks which copy is current, and the fluid system copies
-on demand (see :class:`sphfem.sph.system.FluidSystem`).
+position, velocity; what they write: position, velocity). Output, probes and checkpoints read a host copy,
+downloaded when it is behind; sources, removals and the mirror / mDBC wall update change the host copy, which is
+uploaded again. :class:`DeviceFluid` tracks which copy is current; :class:`sphfem.sph.system.FluidSystem` copies on
+demand.
 
 On numba's CUDA simulator (``NUMBA_ENABLE_CUDASIM=1``, for tests without a GPU) the kernels run as Python
 threads and the physics functions, compiled for the CPU, are called on the arrays behind the simulator's device
