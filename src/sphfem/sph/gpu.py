@@ -14,10 +14,11 @@ them. What differs between the targets is how particles are walked and what a GP
 
 The non-Newtonian viscosity update runs there too (:func:`sphfem.sph.rheology.particle_viscosity`). The FEM and
 rigid-body couplings exchange only their own boundary particles' rows (what they read: acceleration, mass,
-position, velocity; what they write: position, velocity). Output, probes and checkpoints read a host copy,
-downloaded when it is behind; sources, removals and the mirror / mDBC wall update change the host copy, which is
-uploaded again. :class:`DeviceFluid` tracks which copy is current; :class:`sphfem.sph.system.FluidSystem` copies on
-demand.
+position, velocity; what they write: position, velocity); an inlet's buffer moves there
+(:func:`sphfem.sph.sources.inlet_particle`). Output, probes and checkpoints read a host copy, downloaded when it
+is behind; new particles (rain drops, an inlet's new layer), removals and the mirror / mDBC wall update change
+the host copy, which is uploaded again. :class:`DeviceFluid` tracks which copy is current;
+:class:`sphfem.sph.system.FluidSystem` copies on demand.
 
 On numba's CUDA simulator (``NUMBA_ENABLE_CUDASIM=1``, for tests without a GPU) the kernels run as Python
 threads and the physics functions, compiled for the CPU, are called on the arrays behind the simulator's device
@@ -36,6 +37,7 @@ from ..state import Particles
 from .integrator import particle_kick, particle_kick_drift
 from .neighbours import GridArgs, cell_of, cell_wet
 from .rheology import particle_viscosity
+from .sources import inlet_particle
 from .terms import particle_rates
 
 SIMULATOR = os.environ.get("NUMBA_ENABLE_CUDASIM", "0") == "1"
@@ -108,6 +110,7 @@ _kick = _on_device(particle_kick)
 _cell_of = _on_device(cell_of)
 _cell_wet = _on_device(cell_wet)
 _viscosity = _on_device(particle_viscosity)
+_inlet = _on_device(inlet_particle)
 
 
 @nb.njit(cache=True, inline="always")
@@ -224,6 +227,13 @@ def _k_rows_of(pids, row_of_pid, rows):
         rows[k] = row_of_pid[pids[k]]
 
 
+def _k_inlet(pos, fluid, body, code, axis, sign, move, face, released, count):
+    """An inlet's buffer moved; count[0] takes how many crossed the face (:func:`sphfem.sph.sources.inlet_particle`)."""
+    for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
+        if _inlet(i, pos, fluid, body, code, axis, sign, move, face, released) == 1:
+            cuda.atomic.add(count, 0, 1)
+
+
 def _k_take_rows(rows, acc, mass, pos, vel, out):
     """out[k] = (acc, mass, pos, vel) of particle rows[k]: what a coupling reads of its boundary particles."""
     for k in range(cuda.grid(1), rows.shape[0], cuda.gridsize(1)):
@@ -306,7 +316,7 @@ def _k_viscosity(gdot, fluid, phase, law, prm, rho0, mu, top):
 
 
 KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick", "viscosity",
-           "row_of_pid", "rows_of", "take_rows", "put_rows")
+           "row_of_pid", "rows_of", "take_rows", "put_rows", "inlet")
 _compiled: dict = {}
 
 
@@ -466,6 +476,15 @@ class DeviceFluid:
                 self._small)
         return float(self._small.copy_to_host()[0])
 
+    def inlet(self, code, axis, sign, move, face, released) -> int:
+        """Move inlet buffer ``code`` and release the particles past its face (:mod:`sphfem.sph.sources`); returns
+        how many it released."""
+        a = self.a
+        _launch("fill", 1, self._count, 0)
+        _launch("inlet", self.n, a["pos"], a["fluid"], a["body"], code, axis, sign, move, face, released,
+                self._count)
+        return int(self._count.copy_to_host()[0])
+
     def kick(self, dt: float) -> tuple[float, float]:
         """Second half kick; the largest |v|^2 and |a|^2 of the fluid particles."""
         a = self.a
@@ -500,6 +519,7 @@ def kernel_args(fluid) -> dict[str, tuple]:
         "kick": (a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], 1.0, fluid._rho0, np.zeros(2)),
         "row_of_pid": (a["pid"], index),
         "rows_of": (index, index, index),
+        "inlet": (a["pos"], a["fluid"], a["body"], -3, 0, 1.0, 0.1, 0.5, 2, index[:1]),
         "take_rows": (index, a["acc"], a["mass"], a["pos"], a["vel"], np.zeros((2, 10))),
         "put_rows": (index, np.zeros((2, 6)), a["pos"], a["vel"]),
         "viscosity": (a["gdot"], a["fluid"], a["phase"], fluid._law, fluid._law_prm, fluid._rho0, a["mu"],

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 
 from ..case.schema import Source
@@ -128,6 +129,28 @@ class Inlet:
     def restore(self, tree: dict) -> None:
         self.back = float(tree["back"])
 
-    def behind(self, pos: np.ndarray) -> np.ndarray:
-        """Signed distance behind the face of positions (n, 3): > 0 still in the buffer."""
-        return self.sign * (self.src.min[self.axis] - pos[:, self.axis])
+
+
+@nb.njit(cache=True, inline="always")
+def inlet_particle(i, pos, fluid, body, code, axis, sign, move, face, released) -> int:
+    """Particle ``i`` of inlet buffer ``code`` moves ``move`` along sign * e_axis and, once it is not behind the
+    face (at coordinate ``face`` along ``axis``), becomes a fluid particle of body ``released``; returns 1 if it
+    did, else 0 (one plain function for both targets)."""
+    if body[i] != code:
+        return 0
+    if move > 0.0:
+        pos[i, axis] += sign * move
+    if sign * (face - pos[i, axis]) > 0.0:
+        return 0
+    fluid[i] = 1
+    body[i] = released
+    return 1
+
+
+@nb.njit(cache=True)
+def advance_inlet(pos, fluid, body, code, axis, sign, move, face, released) -> int:
+    """:func:`inlet_particle` of every particle (the CPU driver); returns how many crossed the face."""
+    count = 0
+    for i in range(pos.shape[0]):
+        count += inlet_particle(i, pos, fluid, body, code, axis, sign, move, face, released)
+    return count

@@ -26,7 +26,7 @@ from .kernels import KERNELS, kernel_w
 from .materials import phase_of, phase_tables, resolve_materials, used_phases
 from .neighbours import CellList, Grid, wet_cells
 from .rheology import update_viscosity
-from .sources import Inlet, Rain
+from .sources import Inlet, Rain, advance_inlet
 from .terms import VISCOSITY, PairParams, compute_rates
 
 INLET = -3  # body id of source k's inlet buffer: INLET - k
@@ -442,14 +442,12 @@ class FluidSystem:
                 count = pts.shape[0]
             else:
                 move, pts = src.advance(t0, t1)
-                s = self.state
-                buf = np.nonzero(s.body == INLET - k)[0]
-                if move > 0.0:
-                    s.pos[buf, src.axis] += src.sign * move
-                out = buf[src.behind(s.pos[buf]) <= 0.0]
-                s.fluid[out] = FLUID
-                s.body[out] = len(case.fluid) + k
-                count = out.size
+                args = (INLET - k, src.axis, src.sign, move, float(spec.min[src.axis]), len(case.fluid) + k)
+                if self._gpu is not None and self._gpu.device_current:  # the buffer moves on the device
+                    count = self._gpu.inlet(*args)
+                else:
+                    s = self.state
+                    count = advance_inlet(s.pos, s.fluid, s.body, *args)
                 self._add(pts, src.velocity, phase, INLET - k, BOUNDARY)
             self.created[spec.name][0] += count
             self.created[spec.name][1] += count * float(self._rho0[phase]) * self.derived.dx**self.derived.dim
