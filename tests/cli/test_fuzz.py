@@ -268,6 +268,7 @@ SEEN = {"accepted": 0, "ran": 0, "total": 0}
 MAX_RUN_PARTICLES = 2e5
 
 
+@pytest.mark.xdist_group("fuzz")  # the next test reads this one's tally: one worker for both (--dist loadgroup)
 @seed(20261215)
 @settings(max_examples=600, deadline=None, database=None, suppress_health_check=list(HealthCheck))
 @given(st.one_of(documents(), documents(), documents(), st.binary(max_size=400)))
@@ -294,6 +295,7 @@ def test_hostile_documents_never_crash(data):
         SEEN["ran"] += 1
 
 
+@pytest.mark.xdist_group("fuzz")
 def test_fuzz_reached_the_runs():
     """The generated inputs are not all refused at the first key: enough pass `check` to exercise `run`."""
     if SEEN["total"] == 0:
