@@ -108,6 +108,28 @@ def test_couplings_copy_only_their_rows(case, overrides):
     assert per_step < 0.1 * s.nbytes, (per_step, s.nbytes)
 
 
+def test_a_cpu_run_resumed_on_the_gpu(tmp_path):
+    """A run checkpointed on the CPU goes on on the GPU (compute.* may change on resume) and reaches the state of
+    a run that stayed on the CPU (a floating box: the coupling's compact rows from the first resumed step)."""
+    def build(steps, out, *extra):
+        case = load_case(CASES / "floating_box_2d.toml", [f"time.max_steps={steps}", "output.vtk=false",
+                                                          "particles.dx=0.04", "output.probe_interval=0.001", *extra])
+        return Simulation(case, out)
+
+    whole = build(16, tmp_path / "whole")
+    whole.run()
+    build(8, tmp_path / "split").run()
+    resumed = Simulation.resume(tmp_path / "split", overrides=["time.max_steps=16", 'compute.device="cuda"'])
+    summary = resumed.run()
+    assert summary["device"] == "numba CUDA simulator" and summary["steps"] == 16
+    a, b = whole.state, resumed.state
+    oa, ob = np.argsort(a.pid), np.argsort(b.pid)
+    for name in FIELDS:
+        x, y = getattr(a, name)[oa], getattr(b, name)[ob]
+        assert np.abs(x - y).max() <= 1e-12 * max(float(np.abs(x).max()), 1e-300), name
+    np.testing.assert_allclose(resumed.bodies.bodies[0].c, whole.bodies.bodies[0].c, rtol=1e-12, atol=1e-15)
+
+
 def _without_simulator(code: str) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, env=env)
