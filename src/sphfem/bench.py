@@ -33,10 +33,9 @@ def spheric_case(particles: int, steps: int, device: str = "cpu"):
 def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: str = "cpu") -> dict:
     """Throughput of ``steps`` timed steps after ``warmup`` (compile) steps; on a GPU the timed steps include the
     one device synchronisation per step that the time step needs."""
-    from .simulation import Simulation, check_device
+    from .simulation import Simulation, device_label
 
     case = spheric_case(particles, warmup + steps, device)
-    check_device(case)
     t0 = time.perf_counter()
     sim = Simulation(case)
     for _ in range(warmup):
@@ -68,11 +67,5 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: st
         "bytes_per_particle": (persistent + peak) / s.n,
         "threads": nb.get_num_threads(),
         "threading_layer": nb.threading_layer(),
-        "device": "cpu" if device == "cpu" else _gpu_name(),
+        "device": device_label(case),
     }
-
-
-def _gpu_name() -> str:
-    from .sph.gpu import device_name
-
-    return device_name()

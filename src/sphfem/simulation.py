@@ -436,7 +436,7 @@ class Simulation:
             "numba": nb.__version__,
             "threads": nb.get_num_threads(),
             "threading_layer": _threading_layer(),
-            "device": self.case.compute.device if self.case.compute.device == "cpu" else _gpu_name(),
+            "device": device_label(self.case),
         })
         return out
 
@@ -593,7 +593,10 @@ def check_device(case: Case) -> None:
         raise CaseError(f"compute.device = 'cuda': {problem}; use 'cpu' or run on a machine with an NVIDIA GPU")
 
 
-def _gpu_name() -> str:
+def device_label(case: Case) -> str:
+    """'cpu', or the name of the GPU the case runs on."""
+    if case.compute.device == "cpu":
+        return "cpu"
     from .sph.gpu import device_name
 
     return device_name()

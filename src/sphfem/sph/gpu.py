@@ -433,6 +433,7 @@ class DeviceFluid:
         buf = np.ascontiguousarray(np.concatenate([compact.pos, compact.vel], axis=1))
         self.copied += buf.nbytes
         _launch("put_rows", self.n_movers, self._rows, cuda.to_device(buf), self.a["pos"], self.a["vel"])
+        self.host_current = False  # the host copy has not these moves
 
     # -- the step's parts ------------------------------------------------------------------------------------
     def sort(self) -> None:
@@ -483,6 +484,7 @@ class DeviceFluid:
         _launch("fill", 1, self._count, 0)
         _launch("inlet", self.n, a["pos"], a["fluid"], a["body"], code, axis, sign, move, face, released,
                 self._count)
+        self.host_current = False
         return int(self._count.copy_to_host()[0])
 
     def kick(self, dt: float) -> tuple[float, float]:

@@ -294,9 +294,8 @@ class FluidSystem:
             self._gpu.set_movers(pids, self._next_pid)
             self._compact_row = np.zeros(self._next_pid, dtype=np.int64)
             self._compact_row[pids] = np.arange(len(pids))
-            m = len(pids)
-            self._compact = Particles(**{f.name: np.zeros((m,) + getattr(self.state, f.name).shape[1:],
-                                                          getattr(self.state, f.name).dtype) for f in fields(Particles)})
+            full = {f.name: getattr(self._state, f.name) for f in fields(Particles)}
+            self._compact = Particles(**{k: np.zeros((len(pids),) + a.shape[1:], a.dtype) for k, a in full.items()})
 
     def coupling_state(self) -> Particles:
         """The particles as the couplings see them (:attr:`state` on the CPU). On the GPU backend, while the
@@ -320,7 +319,6 @@ class FluidSystem:
         """The couplings have moved their particles in :meth:`coupling_state`: onto the device (GPU backend)."""
         if self._compact_out:
             self._gpu.put_rows(self._compact)
-            self._gpu.host_current = False  # the host copy has not these moves
             self._compact_out = False
 
     def _locate(self, s: Particles) -> None:
@@ -361,9 +359,7 @@ class FluidSystem:
         order = self.cells.sort(self.state.pos)
         self.state = self.state.take(order)
         if self.movers:
-            self._row_of_pid[self.state.pid] = np.arange(self.state.n)
-            for c in self.movers:
-                c.locate(self._row_of_pid)
+            self._locate(self.state)
 
     def _rates(self) -> None:
         s = self.state
