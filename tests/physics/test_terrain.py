@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from sphfem.case import load_case
 from sphfem.case.load import CaseError
@@ -79,6 +80,32 @@ def test_flat_raster_is_the_flat_tank(tmp_path):
         s = sim.fluid.state
         runs.append(s.pos[np.argsort(s.pid)][s.fluid[np.argsort(s.pid)] == 1])
     np.testing.assert_allclose(runs[0], runs[1], rtol=0, atol=1e-12)
+
+
+def test_side_walls_stand_on_the_ground():
+    """On the bumpy raster each side-wall column starts dx/2 above the ground at its foot, a spacing (within
+    2 %) above the ground's top particle under it: no gap at the foot of the walls (cut from the lattice, the
+    columns left up to 1.5 dx there, and packed fluid went into it)."""
+    case = load_case(CASES / "terrain_lake_at_rest_3d.toml")
+    state, d = build_particles(case)
+    terrain = load_terrain(case.terrain)
+    size = np.asarray(case.tank.size)
+    b = state.pos[state.fluid == 0]
+    side = (state.face[state.fluid == 0] >= 2)
+    walls = b[side]
+    foot = terrain.height(np.clip(walls[:, :2], 0.0, size[:2]))
+    columns = {}
+    for (x, y), z, g in zip(np.round(walls[:, :2] / d.dx, 6), walls[:, 2], foot):
+        columns[(x, y)] = min(columns.get((x, y), (np.inf, g)), (z, g))
+    lowest = np.array([z - g for z, g in columns.values()])
+    np.testing.assert_allclose(lowest, 0.5 * d.dx, rtol=0, atol=1e-12)
+    ground = b[~side]
+    tree = cKDTree(ground[:, :2])
+    gaps = []
+    for (x, y), (z, _) in list(columns.items())[::7]:
+        below = ground[tree.query_ball_point([x * d.dx, y * d.dx], 0.3 * d.dx)]
+        gaps.append(z - below[:, 2].max())
+    assert 0.98 * d.dx < min(gaps) and max(gaps) < 1.02 * d.dx
 
 
 def test_lake_at_rest_on_bumps(tmp_path):

@@ -45,6 +45,10 @@ class Particles(Section):
     jitter: float = _f(0.0, "random displacement of each initial fluid particle along each axis, uniform in "
                        "[-jitter, jitter] dx (members of an ensemble: `sphfem sweep --ensemble`)", "", ge=0.0, le=0.25)
     seed: int = _f(0, "seed of the jitter", "", ge=0)
+    relax: int = _f(0, "iterations of packing relaxation of the initial fluid particles against the walls, "
+                    "obstacles, terrain and bodies (each moved down the gradient of its kernel sum, the free "
+                    "surface held; sph/packing.py): for fluid cut along surfaces that do not lie on the lattice. "
+                    "0: the lattice as cut", "", ge=0, le=2000)
 
 
 class Tank(Section):

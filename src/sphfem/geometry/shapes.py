@@ -202,9 +202,9 @@ def obstacle_shell(o, dx: float, layers: int) -> np.ndarray:
     return pts[(depth >= 0.0) & (depth < layers * dx)]
 
 
-def cut_fluid(points: np.ndarray, obstacles, dx: float) -> np.ndarray:
-    """Fluid points left outside the obstacles: strictly outside a box (its faces lie on the lattice), at least
-    dx/2 outside any other shape."""
+def outside_obstacles(points: np.ndarray, obstacles, dx: float, gap: float = 0.5) -> np.ndarray:
+    """Which fluid points (n, dim) lie outside the obstacles: strictly outside a box (its faces lie on the
+    lattice), at least ``gap`` dx outside any other shape."""
     keep = np.ones(points.shape[0], dtype=bool)
     tol = 1e-9 * dx
     for o in obstacles:
@@ -215,10 +215,11 @@ def cut_fluid(points: np.ndarray, obstacles, dx: float) -> np.ndarray:
         if o.shape == "box":
             inside = np.all((points[near] > lo + tol) & (points[near] < hi - tol), axis=1)
         else:
-            inside = obstacle_depth(o, points[near]) > -0.5 * dx
+            inside = obstacle_depth(o, points[near]) > -gap * dx
         idx = np.nonzero(near)[0]
         keep[idx[inside]] = False
-    return points[keep]
+    return keep
 
 
-__all__ = ["ShapeError", "obstacle_bounds", "obstacle_depth", "obstacle_shell", "obstacle_ghosts", "cut_fluid", "stl_mesh"]
+__all__ = ["ShapeError", "obstacle_bounds", "obstacle_depth", "obstacle_shell", "obstacle_ghosts", "outside_obstacles",
+           "stl_mesh"]

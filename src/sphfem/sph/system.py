@@ -17,7 +17,7 @@ from scipy.spatial import cKDTree
 from ..case.schema import Case
 from ..errors import Unstable
 from ..geometry.lattice import LID_FACE, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
-from ..geometry.shapes import cut_fluid, obstacle_ghosts, obstacle_shell
+from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure, guard_table
@@ -26,6 +26,7 @@ from .integrator import BAD_DENSITY, GUARDED, KEEP, NON_FINITE, OUT_OF_DOMAIN, k
 from .kernels import KERNELS, kernel_w
 from .materials import phase_of, phase_tables, resolve_materials, used_phases
 from .neighbours import CellList, Grid, wet_cells
+from .packing import relax
 from .rheology import update_viscosity
 from .sources import Inlet, Rain, advance_inlet
 from .terms import VISCOSITY, PairParams, compute_rates
@@ -34,6 +35,8 @@ INLET = -3  # body id of source k's inlet buffer: INLET - k
 FREE_SURFACE_DIV = {2: 1.5, 3: 2.75}  # div r below which a particle is at the free surface (DualSPHysics' values)
 SPRAY_DIV = 0.25  # div r below this fraction of dim: spray, not shifted
 SHIFT_MAX = 0.05  # longest shift in one step, in h
+PACKED_GAP = 0.0  # dx: a fluid that is packed starts at every lattice point outside a curved surface or terrain
+PACKED_CLEARANCE = 0.25  # dx: and keeps this far above a terrain while packed (a spacing under the first fluid layer)
 
 
 @dataclass(slots=True)
@@ -51,6 +54,7 @@ class Derived:
     periodic: np.ndarray  # (3,) uint8
     rho0: np.ndarray  # (n_phases + 1,) kg/m^3: each material's rest density, the boundary particles' last
     ghosts: np.ndarray  # (n_initial, 3) m: fixed ghost node of each initial particle id (ground, shaped obstacles), NaN if none
+    packing: tuple[float, float] | None = None  # RMS of h |sum_j V_j grad W_ij| over the fluid before packing, after it
 
 
 def sound_speed(case: Case) -> float:
@@ -74,6 +78,128 @@ def first_dt(case: Case) -> float:
     nu = max(materials[k].mu0 / materials[k].rho0 for k in used_phases(case)) if laminar else 0.0
     g = float(np.linalg.norm(case.gravity))
     return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
+
+
+def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float) -> np.ndarray:
+    """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
+    :func:`fluid_box`), below its ``level``, within its ``depth`` above the terrain; solids are not cut here."""
+    inside = np.ones(pts.shape[0], dtype=bool)
+    for a, (lo, hi) in enumerate(zip(b.min, b.max)):
+        cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
+        inside &= (cell >= 0) & (cell < max(1, int(round((hi - lo) / dx))))
+    if b.level is not None:  # below a surface level in the world: the height against gravity
+        inside &= pts @ up <= b.level - 0.5 * dx + 1e-9 * dx
+    if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
+        inside &= depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx) - 1e-9 * dx
+    return inside
+
+
+def clear_of_solids(pts: np.ndarray, obstacles, cut_trees, terrain, dx: float, gap: float = 0.5) -> np.ndarray:
+    """Which lattice points (n, dim) fluid may start at: outside the obstacles (:func:`outside_obstacles`, ``gap``
+    dx outside a shape that is not a box), outside each body's surface and at least dx/2 from its particles
+    (``cut_trees``: (depth function, KD-tree or None)), and ``gap`` dx off a terrain along its normal.
+
+    ``gap = 0.5`` keeps the first fluid layer off the walls' outer particles (dx/2 inside the surface) as on a
+    flat floor, but leaves on average dx/2 of the lattice empty along a surface between two lattice levels (the
+    fluid short of mass by that much); ``gap = 0`` fills it, for a packing to spread out (:func:`pack_fluid`)."""
+    clear = outside_obstacles(pts, obstacles, dx, gap)
+    for depth, tree in cut_trees:
+        clear &= depth(pts) <= 1e-9 * dx
+        if tree is not None and clear.any():
+            dist, _ = tree.query(pts[clear])
+            clear[np.nonzero(clear)[0][dist < 0.5 * dx * (1.0 - 1e-9)]] = False
+    if terrain is not None:  # a lake: the box above the ground, dx/2 off it along the normal
+        clear &= depth_below(terrain, pts) * terrain.normal(pts[:, :2])[:, 2] >= (gap - 1e-9) * dx
+    return clear
+
+
+def seat_on_ground(walls: np.ndarray, terrain, size) -> np.ndarray:
+    """The tank's side walls (n, 3) raised to stand on a terrain: each column of wall particles moved up by the
+    ground's height at its foot (its footprint clipped into the tank), so that its lowest particle lies dx/2
+    above the surface, a spacing above the ground's top particles. (Cut from the lattice where the ground lies
+    between two lattice levels, the columns left gaps of up to 1.5 dx above the ground's particles at the foot
+    of the walls, and packing pushed fluid into them.)"""
+    return walls + np.column_stack([np.zeros((len(walls), 2)), terrain.height(np.clip(walls[:, :2], 0.0, size[:2]))])
+
+
+def air_points(case: Case, xf: np.ndarray, terrain, cut_trees, up: np.ndarray, reach: float) -> np.ndarray:
+    """The lattice points within ``reach`` of the fluid blocks that lie in no block's region, clear of every solid
+    and inside the tank (periodic axes wrapped), and at least dx/2 from every fluid point: the air that holds the
+    free surface in :func:`pack_fluid`."""
+    dx = case.particles.dx
+    size = np.asarray(case.tank.size, float)
+    periodic = np.asarray(case.tank.periodic or [False] * case.dim, bool)
+    k = math.ceil(reach / dx - 1e-9)
+    parts = []
+    for b in case.fluid:
+        n = np.maximum(1, np.round((np.asarray(b.max) - np.asarray(b.min)) / dx))
+        pts = fluid_box(np.asarray(b.min) - k * dx, np.asarray(b.min) + (n + k) * dx, dx)
+        pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
+        inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
+        pts = pts[inside]
+        for other in case.fluid:
+            pts = pts[~in_block(other, pts, terrain, up, dx)]
+        parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
+    air = np.concatenate(parts)
+    if len(air) and len(xf):
+        gap, _ = cKDTree(xf).query(air)
+        air = air[gap >= 0.5 * dx]
+    if len(air):  # the same point from two blocks' lattices
+        _, first = np.unique(np.round(air / (1e-6 * dx)), axis=0, return_index=True)
+        air = air[np.sort(first)]
+    return air
+
+
+def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, up: np.ndarray):
+    """The fluid points (n, dim) packed for ``particles.relax`` iterations against the boundary particles ``xb``
+    and the air (:mod:`sphfem.sph.packing`); and the RMS residual h |sum_j V_j grad W_ij| before and after."""
+    dim, dx = case.dim, case.particles.dx
+    h = case.h_over_dx * dx
+    reach = 2.0 * h + 2.0 * dx
+    fixed = np.concatenate([xb, air_points(case, xf, terrain, cut_trees, up, reach)])
+    gap, _ = cKDTree(xf).query(fixed, distance_upper_bound=reach)
+    fixed = fixed[np.isfinite(gap)]
+    per = np.asarray(case.tank.periodic or [False] * dim, bool)
+    both = np.concatenate([xf, fixed])
+    lo = np.where(per, 0.0, both.min(axis=0) - reach)
+    hi = np.where(per, np.asarray(case.tank.size, float), both.max(axis=0) + reach)
+    grid = Grid.covering(lo, hi, 2.0 * h, dim, per)
+    mobile = np.column_stack([xf, np.zeros((len(xf), 3 - dim))]) if dim == 2 else xf
+    still = np.column_stack([fixed, np.zeros((len(fixed), 3 - dim))]) if dim == 2 else fixed
+    unbounded = (np.full(dim, -np.inf), np.full(dim, np.inf))
+    depths = ([(lambda x, o=o: obstacle_depth(o, x), obstacle_bounds(o)) for o in case.obstacle]
+              + [(depth, unbounded) for depth, _ in cut_trees])
+    size = np.asarray(case.tank.size, float)
+
+    def keep(pts):  # back out of the solids: above the ground, outside each shape, inside the tank's walls
+        x = pts[:, :dim]
+        if terrain is not None:
+            n = terrain.normal(x[:, :2])
+            below = np.minimum(depth_below(terrain, x) * n[:, 2] - PACKED_CLEARANCE * dx, 0.0)
+            x -= below[:, None] * n
+        for depth, (lo, hi) in depths:
+            near = np.nonzero(np.all((x > np.asarray(lo) - dx) & (x < np.asarray(hi) + dx), axis=1))[0]
+            d = depth(x[near])
+            inside = near[d > -1e-6 * dx]
+            if len(inside):
+                x[inside] -= (d[d > -1e-6 * dx, None] + 1e-6 * dx) * _unit_gradient(depth, x[inside], 1e-3 * dx)
+        walled = ~per
+        walled[-1] = False  # the open top
+        x[:, walled] = np.clip(x[:, walled], 0.0, size[walled])
+        return pts
+
+    packed, history = relax(mobile, still, dx, h, dim, grid, case.particles.relax, keep)
+    return packed[:, :dim], (float(history[0]), float(history.min()))
+
+
+def _unit_gradient(f, x: np.ndarray, e: float) -> np.ndarray:
+    """Unit gradient (n, dim) of a scalar field f(points (n, dim)) by central differences of step e."""
+    g = np.empty_like(x)
+    for a in range(x.shape[1]):
+        d = np.zeros(x.shape[1])
+        d[a] = e
+        g[:, a] = (f(x + d) - f(x - d)) / (2 * e)
+    return g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-300)
 
 
 def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=()) -> tuple[Particles, Derived]:
@@ -102,18 +228,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     fluid_parts, fluid_body, fluid_phase = [], [], []
     cut_trees = [(depth, cKDTree(body_pts) if len(body_pts) else None) for depth, body_pts in cuts]
     for k, b in enumerate(case.fluid):
-        pts = cut_fluid(fluid_box(b.min, b.max, dx), case.obstacle, dx)
-        for depth, tree in cut_trees:
-            pts = pts[depth(pts) <= 1e-9 * dx]
-            if tree is not None and len(pts):
-                gap, _ = tree.query(pts)
-                pts = pts[gap >= 0.5 * dx * (1.0 - 1e-9)]
-        if b.level is not None:  # below a surface level in the world: the height against gravity
-            pts = pts[pts @ up <= b.level - 0.5 * dx + 1e-9 * dx]
-        if terrain is not None:  # a lake: the box above the ground, dx/2 off it along the normal
-            pts = pts[depth_below(terrain, pts) * terrain.normal(pts[:, :2])[:, 2] >= 0.5 * dx - 1e-9 * dx]
-        if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
-            pts = pts[depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx) - 1e-9 * dx]
+        pts = fluid_box(b.min, b.max, dx)
+        gap = PACKED_GAP if case.particles.relax else 0.5
+        pts = pts[in_block(b, pts, terrain, up, dx) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
@@ -125,10 +242,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     periodic = case.tank.periodic or [False] * dim
     walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None)
     if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
-        keep = depth_below(terrain, np.clip(walls, 0.0, size)) > 0.0
+        walls = seat_on_ground(walls, terrain, size)
         ground, ground_ghosts = floor_particles(terrain, size, dx, layers, layers * dx)
-        walls = np.concatenate([walls[keep], ground])
-        wall_face = np.concatenate([wall_face[keep], np.full(len(ground), -1, np.int32)])
+        walls = np.concatenate([walls, ground])
+        wall_face = np.concatenate([wall_face, np.full(len(ground), -1, np.int32)])
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     # ghost nodes fixed at the start (mDBC, mirror): the ground's, and those of obstacles that are not boxes
@@ -145,6 +262,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], body, dtype=np.int32))
     xb = np.concatenate(bound_parts)
+    packing = None
+    if case.particles.relax:
+        xf, packing = pack_fluid(case, xf, xb, terrain, cut_trees, up)
 
     g = np.zeros(3)
     g[:dim] = case.gravity
@@ -208,7 +328,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     ghosts = np.full((n, 3), np.nan)  # by particle id; NaN where the ghost is not fixed
     for start, gh in static:
         ghosts[xf.shape[0] + start: xf.shape[0] + start + len(gh), :dim] = gh
-    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0, ghosts)
+    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0, ghosts, packing)
 
 
 class FluidSystem:
@@ -606,6 +726,7 @@ class FluidSystem:
             "removed_fraction": self.removed / max(1, self.n_fluid0),
             "removed_density_range": self.removed_density_range if self.removed > self.removed_outside else None,
             "wall_guarded": self.guarded,
+            **({"packing_residual": list(self.derived.packing)} if self.derived.packing is not None else {}),
             "created_particles": sum(c[0] for c in self.created.values()),
             "created_mass": sum(c[1] for c in self.created.values()),
             "sources": {name: {"particles": c[0], "mass": c[1]} for name, c in self.created.items()},
