@@ -209,25 +209,27 @@ def depth_below(terrain: Terrain, pts: np.ndarray) -> np.ndarray:
     return pts[:, 2] - terrain.height(pts[:, :2])
 
 
-def layer_base(terrain: Terrain, pts: np.ndarray, dx: float) -> np.ndarray:
-    """Lowest height above the ground (vertically) a fluid particle may start at, under points (n, >= 2): dx/2
-    off the ground along its normal, dx / (2 n_z). A layer ``depth`` deep takes the lattice points from there up
-    to depth above it: depth / dx particles per column on average, its mass rho depth per unit of footprint."""
-    return 0.5 * dx / terrain.normal(pts[:, :2])[:, 2]
+def layer_base(terrain: Terrain, pts: np.ndarray, dx: float, gap: float = 0.5) -> np.ndarray:
+    """Lowest height above the ground (vertically) a fluid particle may start at, under points (n, >= 2): ``gap``
+    dx off the ground along its normal, gap dx / n_z (0 for a fluid that is packed). A layer ``depth`` deep takes
+    the lattice points from there up to depth above it: depth / dx particles per column on average, its mass
+    rho depth per unit of footprint."""
+    return gap * dx / terrain.normal(pts[:, :2])[:, 2]
 
 
-def layer_pressure(terrain: Terrain | None, pts: np.ndarray, layers, g: float, margin: float, dx: float) -> np.ndarray:
+def layer_pressure(terrain: Terrain | None, pts: np.ndarray, layers, g: float, margin: float, dx: float,
+                   gap: float = 0.5) -> np.ndarray:
     """Initial pressure (Pa) of layers ``(lo, hi, rho, depth)`` of fluid (see ``layer_base``) at points inside a
     layer's footprint (within ``margin``): that of a layer sliding along the ground, rho g times the depth below
     its surface normal to the ground, times the normal component of gravity: rho g n_z^2 (s - z), the surface s
-    dx/2 above the layer's highest lattice rows (ground + depth + layer_base - dx/2: on a flat ground the box's
-    surface); it grows on below the ground."""
+    ``gap`` dx above the layer's highest lattice rows (ground + depth + layer_base - gap dx: on a flat ground the
+    box's surface); it grows on below the ground."""
     p = np.zeros(pts.shape[0])
     if not layers:
         return p
     ground = terrain.height(pts[:, :2])
     nz = terrain.normal(pts[:, :2])[:, 2]
-    surface = ground + layer_base(terrain, pts, dx) - 0.5 * dx
+    surface = ground + layer_base(terrain, pts, dx, gap) - gap * dx
     for lo, hi, rho, depth in layers:
         over = np.ones(pts.shape[0], dtype=bool)
         for a in range(2):

@@ -80,9 +80,10 @@ def first_dt(case: Case) -> float:
     return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
 
 
-def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float) -> np.ndarray:
+def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float = 0.5) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
-    :func:`fluid_box`), below its ``level``, within its ``depth`` above the terrain; solids are not cut here."""
+    :func:`fluid_box`), below its ``level``, within its ``depth`` above the terrain's layer base (``gap``,
+    :func:`sphfem.geometry.terrain.layer_base`); solids are not cut here."""
     inside = np.ones(pts.shape[0], dtype=bool)
     for a, (lo, hi) in enumerate(zip(b.min, b.max)):
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
@@ -90,7 +91,7 @@ def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float) -> np.ndarr
     if b.level is not None:  # below a surface level in the world: the height against gravity
         inside &= pts @ up <= b.level - 0.5 * dx + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
-        inside &= depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx) - 1e-9 * dx
+        inside &= depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx, gap) - 1e-9 * dx
     return inside
 
 
@@ -138,12 +139,12 @@ def air_points(case: Case, xf: np.ndarray, terrain, cut_trees, up: np.ndarray, r
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
         for other in case.fluid:
-            pts = pts[~in_block(other, pts, terrain, up, dx)]
+            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP)]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
     if len(air) and len(xf):
-        gap, _ = cKDTree(xf).query(air)
-        air = air[gap >= 0.5 * dx]
+        dist, _ = cKDTree(xf).query(air)
+        air = air[dist >= 0.5 * dx]
     if len(air):  # the same point from two blocks' lattices
         _, first = np.unique(np.round(air / (1e-6 * dx)), axis=0, return_index=True)
         air = air[np.sort(first)]
@@ -157,8 +158,8 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
     h = case.h_over_dx * dx
     reach = 2.0 * h + 2.0 * dx
     fixed = np.concatenate([xb, air_points(case, xf, terrain, cut_trees, up, reach)])
-    gap, _ = cKDTree(xf).query(fixed, distance_upper_bound=reach)
-    fixed = fixed[np.isfinite(gap)]
+    dist, _ = cKDTree(xf).query(fixed, distance_upper_bound=reach)
+    fixed = fixed[np.isfinite(dist)]
     per = np.asarray(case.tank.periodic or [False] * dim, bool)
     both = np.concatenate([xf, fixed])
     lo = np.where(per, 0.0, both.min(axis=0) - reach)
@@ -227,10 +228,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     up = case.up
     fluid_parts, fluid_body, fluid_phase = [], [], []
     cut_trees = [(depth, cKDTree(body_pts) if len(body_pts) else None) for depth, body_pts in cuts]
+    gap = PACKED_GAP if case.particles.relax else 0.5  # dx off curved solids and terrain (clear_of_solids)
     for k, b in enumerate(case.fluid):
         pts = fluid_box(b.min, b.max, dx)
-        gap = PACKED_GAP if case.particles.relax else 0.5
-        pts = pts[in_block(b, pts, terrain, up, dx) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
+        pts = pts[in_block(b, pts, terrain, up, dx, gap) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
@@ -276,10 +277,11 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
               else (b.min, b.max, rho0[phase_of(case, b.material)]) for b in case.fluid if b.depth is None]
     layer_blocks = [(b.min, b.max, rho0[phase_of(case, b.material)], b.depth) for b in case.fluid if b.depth is not None]
     eid = EOS[ph.eos]
-    p_f = hydrostatic_pressure(xf, blocks, g_down, 0.0, g[:dim]) + layer_pressure(terrain, xf, layer_blocks, g_down, 0.0, dx)
+    p_f = (hydrostatic_pressure(xf, blocks, g_down, 0.0, g[:dim])
+           + layer_pressure(terrain, xf, layer_blocks, g_down, 0.0, dx, gap))
     rho_f = density_at_pressure(eid, p_f, rho0[phase_f], c0, ph.gamma)
     p_b = (hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx, g[:dim])
-           + layer_pressure(terrain, xb, layer_blocks, g_down, (layers + 0.5) * dx, dx))
+           + layer_pressure(terrain, xb, layer_blocks, g_down, (layers + 0.5) * dx, dx, gap))
     rho_b = np.maximum(density_at_pressure(eid, p_b, ph.rho0, c0, ph.gamma), ph.rho0)
 
     n = xf.shape[0] + xb.shape[0]
