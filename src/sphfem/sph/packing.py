@@ -3,8 +3,8 @@
 A fluid lattice cut along a surface that does not lie on it (a terrain, a sphere, an STL body) leaves the first
 fluid layer at uneven distances from the wall's particles, up to 2 dx where the ground lies between two lattice
 levels. The discrete pressure force at uniform pressure p is then -2 p / rho sum_j V_j grad W_ij, which is not
-zero: a lake at rest on a bumpy raster starts with a net acceleration of 8.6 m/s^2 RMS over the bumps, and the
-tangential part of it keeps the water circulating (docs/validation.md). Relaxing the particles to where
+zero: a lake at rest on a bumpy raster starts with a net acceleration of 10 m/s^2 RMS below its surface layers
+(0.36 m/s^2 packed; docs/validation.md). Relaxing the particles to where
 sum_j V_j grad W_ij = 0 removes that force before the run, as SPHinXsys packs particles for complex geometry
 (Zhu, Zhang & Hu 2021, "A CAD-compatible body-fitted particle generator for arbitrarily complex geometry and its
 application to wave-structure interaction", J. Hydrodynamics 33).
