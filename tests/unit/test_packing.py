@@ -106,3 +106,41 @@ def test_packed_lake_on_bumps_starts_near_balance():
     water = 1000.0 * np.maximum(0.0, 0.12 - ground).sum() * 0.002**2
     assert mass[100] == pytest.approx(water, rel=0.01)
     assert mass[0] < 0.95 * water
+
+
+def test_fluid_packed_around_a_turned_stl_block(tmp_path):
+    """A block from an STL file, turned 30 degrees about the vertical so its faces cross the lattice, standing in a
+X
+    distance) and none outside the tank."""
+    import trimesh
+
+    from tests.physics.test_shapes import write_box_stl
+
+    stl = write_box_stl(tmp_path / "block.stl", [0.1, 0.1, 0.25], [0.0, 0.0, 0.125])
+    text = f"""
+dim = 3
+[particles]
+dx = 0.02
+relax = 60
+[tank]
+size = [0.4, 0.4, 0.3]
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [0.4, 0.4, 0.16]
+[[obstacle]]
+name = "block"
+shape = "stl"
+path = "{stl}"
+rotate = [0, 0, 30]
+translate = [0.2, 0.2, 0.0]
+[time]
+end = 0.1
+"""
+    state, d = build_particles(load_case(text))
+    assert d.packing[1] < 0.2 * d.packing[0]
+    fl = state.fluid == 1
+    mesh = trimesh.load(stl)
+    mesh.apply_transform(trimesh.transformations.rotation_matrix(np.radians(30.0), [0, 0, 1]))
+    mesh.apply_translation([0.2, 0.2, 0.0])
+    assert trimesh.proximity.signed_distance(mesh, state.pos[fl]).max() <= 1e-9
+    assert state.pos[fl, :2].min() >= 0.0 and state.pos[fl, :2].max() <= 0.4

@@ -180,6 +180,8 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
             x -= below[:, None] * n
         for depth, (lo, hi) in depths:
             near = np.nonzero(np.all((x > np.asarray(lo) - dx) & (x < np.asarray(hi) + dx), axis=1))[0]
+            if not len(near):  # (trimesh's signed distance fails on no points)
+                continue
             d = depth(x[near])
             inside = near[d > -1e-6 * dx]
             if len(inside):
