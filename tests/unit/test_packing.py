@@ -110,8 +110,8 @@ def test_packed_lake_on_bumps_starts_near_balance():
 
 def test_fluid_packed_around_a_turned_stl_block(tmp_path):
     """A block from an STL file, turned 30 degrees about the vertical so its faces cross the lattice, standing in a
-X
-    distance) and none outside the tank."""
+    pool: packing lowers the residual 5-fold (measured 27-fold), no fluid particle ends inside the block (trimesh's
+    signed distance) and none outside the tank."""
     import trimesh
 
     from tests.physics.test_shapes import write_box_stl
