@@ -26,13 +26,15 @@ def grid_points(*axes: np.ndarray) -> np.ndarray:
     return np.stack([m.ravel() for m in mesh], axis=1)
 
 
+def box_cells(lo, hi, dx: float) -> np.ndarray:
+    """Cells of spacing dx per axis of the box [lo, hi] that :func:`fluid_box` fills: (hi - lo) / dx rounded to
+    the nearest integer, at least 1; the lattice's box is [lo, lo + cells dx]."""
+    return np.maximum(1, np.round((np.asarray(hi, float) - np.asarray(lo, float)) / dx)).astype(np.int64)
+
+
 def fluid_box(lo, hi, dx: float) -> np.ndarray:
-    """Lattice of spacing dx filling [lo, hi] (count per axis rounded to the nearest integer)."""
-    axes = []
-    for a, b in zip(lo, hi):
-        n = max(1, int(round((b - a) / dx)))
-        axes.append(a + dx * (np.arange(n) + 0.5))
-    return grid_points(*axes)
+    """Lattice of spacing dx filling [lo, hi] (count per axis rounded to the nearest integer: :func:`box_cells`)."""
+    return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
 
 
 def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
@@ -143,4 +145,4 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["fluid_box", "tank_walls", "tank_faces", "hydrostatic_pressure"]
+__all__ = ["box_cells", "fluid_box", "tank_walls", "tank_faces", "hydrostatic_pressure"]

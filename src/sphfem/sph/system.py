@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 
 from ..case.schema import Case
 from ..errors import Unstable
-from ..geometry.lattice import LID_FACE, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
+from ..geometry.lattice import LID_FACE, box_cells, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
@@ -85,9 +85,9 @@ def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float 
     :func:`fluid_box`), below its ``level``, within its ``depth`` above the terrain's layer base (``gap``,
     :func:`sphfem.geometry.terrain.layer_base`); solids are not cut here."""
     inside = np.ones(pts.shape[0], dtype=bool)
-    for a, (lo, hi) in enumerate(zip(b.min, b.max)):
+    for a, (lo, n) in enumerate(zip(b.min, box_cells(b.min, b.max, dx))):
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
-        inside &= (cell >= 0) & (cell < max(1, int(round((hi - lo) / dx))))
+        inside &= (cell >= 0) & (cell < n)
     if b.level is not None:  # below a surface level in the world: the height against gravity
         inside &= pts @ up <= b.level - 0.5 * dx + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
@@ -133,8 +133,8 @@ def air_points(case: Case, xf: np.ndarray, terrain, cut_trees, up: np.ndarray, r
     k = math.ceil(reach / dx - 1e-9)
     parts = []
     for b in case.fluid:
-        n = np.maximum(1, np.round((np.asarray(b.max) - np.asarray(b.min)) / dx))
-        pts = fluid_box(np.asarray(b.min) - k * dx, np.asarray(b.min) + (n + k) * dx, dx)
+        lo = np.asarray(b.min, float)
+        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx)
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
@@ -165,8 +165,6 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
     lo = np.where(per, 0.0, both.min(axis=0) - reach)
     hi = np.where(per, np.asarray(case.tank.size, float), both.max(axis=0) + reach)
     grid = Grid.covering(lo, hi, 2.0 * h, dim, per)
-    mobile = np.column_stack([xf, np.zeros((len(xf), 3 - dim))]) if dim == 2 else xf
-    still = np.column_stack([fixed, np.zeros((len(fixed), 3 - dim))]) if dim == 2 else fixed
     unbounded = (np.full(dim, -np.inf), np.full(dim, np.inf))
     depths = ([(lambda x, o=o: obstacle_depth(o, x), obstacle_bounds(o)) for o in case.obstacle]
               + [(depth, unbounded) for depth, _ in cut_trees])
@@ -183,15 +181,19 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
             if not len(near):  # (trimesh's signed distance fails on no points)
                 continue
             d = depth(x[near])
-            inside = near[d > -1e-6 * dx]
-            if len(inside):
-                x[inside] -= (d[d > -1e-6 * dx, None] + 1e-6 * dx) * _unit_gradient(depth, x[inside], 1e-3 * dx)
+            hit = d > -1e-6 * dx
+            if hit.any():
+                inside = near[hit]
+                x[inside] -= (d[hit, None] + 1e-6 * dx) * _unit_gradient(depth, x[inside], 1e-3 * dx)
         walled = ~per
         walled[-1] = False  # the open top
         x[:, walled] = np.clip(x[:, walled], 0.0, size[walled])
         return pts
 
-    packed, history = relax(mobile, still, dx, h, dim, grid, case.particles.relax, keep)
+    def in_3d(a):  # the cell walk takes (n, 3) points
+        return np.column_stack([a, np.zeros((len(a), 3 - dim))])
+
+    packed, history = relax(in_3d(xf), in_3d(fixed), dx, h, dim, grid, case.particles.relax, keep)
     return packed[:, :dim], (float(history[0]), float(history.min()))
 
 
