@@ -54,23 +54,23 @@ kind = "mass"
 """
 
 
-def slope_case(dx: float, end: float) -> str:
+def slope_case(dx: float, end: float, width: float = WIDTH) -> str:
     return COMMON.format(dx=dx, c0=C0, end=end) + f"""
 [tank]
-size = [{LENGTH}, {WIDTH}, {2.5 * D}]
+size = [{LENGTH}, {width}, {2.5 * D}]
 slope = {SLOPE}
 [[fluid]]
 min = [{S0}, 0.0, 0.0]
-max = [{S0 + LB}, {WIDTH}, {D}]
+max = [{S0 + LB}, {width}, {D}]
 """
 
 
-def write_plane(path: Path) -> float:
+def write_plane(path: Path, width: float = WIDTH) -> float:
     """The floor z = (x_last - x) tan(theta) on cells reaching 2 beyond the tank's footprint (x_last the last
     cell centre); returns its height at x = 0 (the flume's upstream end)."""
     a = math.radians(SLOPE)
     length = LENGTH * math.cos(a)
-    nx, ny = int(math.ceil(length / CELL)) + 4, int(math.ceil(WIDTH / CELL)) + 4
+    nx, ny = int(math.ceil(length / CELL)) + 4, int(math.ceil(width / CELL)) + 4
     x = -2 * CELL + (np.arange(nx) + 0.5) * CELL
     top = x[-1] * math.tan(a)  # the lowest cell centre at z = 0
     z = top - x * math.tan(a)
@@ -78,20 +78,20 @@ def write_plane(path: Path) -> float:
     return top
 
 
-def raster_case(dx: float, end: float, asc: Path) -> str:
+def raster_case(dx: float, end: float, asc: Path, width: float = WIDTH) -> str:
     a = math.radians(SLOPE)
-    top = write_plane(asc)
+    top = write_plane(asc, width)
     x0 = S0 * math.cos(a) + 0.5 * D * math.sin(a)  # vertical cuts through the channel run's ends at mid-depth
     x1 = (S0 + LB) * math.cos(a) + 0.5 * D * math.sin(a)
     return COMMON.format(dx=dx, c0=C0, end=end) + f"""
 [tank]
-size = [{LENGTH * math.cos(a)}, {WIDTH}, {top + D / math.cos(a) + 0.1}]
+size = [{LENGTH * math.cos(a)}, {width}, {top + D / math.cos(a) + 0.1}]
 [terrain]
 path = "{asc}"
 offset = [0.0, 0.0, 0.0]
 [[fluid]]
 min = [{x0}, 0.0, 0.0]
-max = [{x1}, {WIDTH}, {top + D / math.cos(a) + 0.05}]
+max = [{x1}, {width}, {top + D / math.cos(a) + 0.05}]
 depth = {D / math.cos(a)}
 """
 
@@ -172,14 +172,14 @@ def main() -> None:
     ap.add_argument("--width", type=float, default=WIDTH, help="the channel's width (m)")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for both runs (results named after it)")
     args = ap.parse_args()
-    globals()["WIDTH"] = args.width
     name = "raster_slope" + ("" if args.dx == 0.01 else f"_{args.dx:g}") + (
         "" if args.width == 0.1 else f"_w{args.width:g}") + "".join(
         "_" + kv.split("=")[0].split(".")[-1] + f"{float(kv.split('=')[1]):g}" for kv in args.set)
     root = Path("runs") / name
     root.mkdir(parents=True, exist_ok=True)
-    a = run("slope", slope_case(args.dx, args.end), root / "slope", args.set)
-    b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve()), root / "raster", args.set)
+    a = run("slope", slope_case(args.dx, args.end, args.width), root / "slope", args.set)
+    b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve(), args.width), root / "raster",
+            args.set)
     save_run(name, plot, compare(a, b, args.dx))
 
 

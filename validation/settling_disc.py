@@ -59,8 +59,10 @@ def towed(overrides=()) -> dict:
     a = 0.5 * (b.max[0] - b.min[0])
     rho, mu = plain.physics.rho0, plain.physics.rho0 * plain.physics.nu
     u = faxen_speed(a, 0.5 * plain.tank.size[0], b.density - rho, mu)
-    text = path.read_text().replace(f"density = {b.density}\nfixed = [\"x\", \"rz\"]",
-                                    f"motion = \"prescribed\"\nvelocity_table = [[0.0, 0.0, {-u!r}], [10.0, 0.0, {-u!r}]]")
+    free = f"density = {b.density}\nfixed = [\"x\", \"rz\"]"
+    if free not in path.read_text():
+        raise SystemExit(f"{path.name}: the disc's lines {free!r} are not in the case; --towed cannot replace them")
+    text = path.read_text().replace(free, f"motion = \"prescribed\"\nvelocity_table = [[0.0, 0.0, {-u!r}], [10.0, 0.0, {-u!r}]]")
     text += '\n[[probe]]\nname = "F"\nkind = "force"\nbody = "disc"\n'
     case = load_case(text, ["output.vtk=false", *overrides])
     out = Path("runs/settling_disc_towed")

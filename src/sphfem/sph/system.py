@@ -123,10 +123,10 @@ def seat_on_ground(walls: np.ndarray, terrain, size) -> np.ndarray:
     return walls + np.column_stack([np.zeros((len(walls), 2)), terrain.height(np.clip(walls[:, :2], 0.0, size[:2]))])
 
 
-def air_points(case: Case, xf: np.ndarray, terrain, cut_trees, up: np.ndarray, reach: float) -> np.ndarray:
+def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarray, reach: float) -> np.ndarray:
     """The lattice points within ``reach`` of the fluid blocks that lie in no block's region, clear of every solid
-    and inside the tank (periodic axes wrapped), and at least dx/2 from every fluid point: the air that holds the
-    free surface in :func:`pack_fluid`."""
+    and inside the tank (periodic axes wrapped), and at least dx/2 from every fluid point (``fluid_tree``, a KD-tree
+    of them): the air that holds the free surface in :func:`pack_fluid`."""
     dx = case.particles.dx
     size = np.asarray(case.tank.size, float)
     periodic = np.asarray(case.tank.periodic or [False] * case.dim, bool)
@@ -142,8 +142,8 @@ def air_points(case: Case, xf: np.ndarray, terrain, cut_trees, up: np.ndarray, r
             pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP)]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
-    if len(air) and len(xf):
-        dist, _ = cKDTree(xf).query(air)
+    if len(air) and fluid_tree.n:
+        dist, _ = fluid_tree.query(air)
         air = air[dist >= 0.5 * dx]
     if len(air):  # the same point from two blocks' lattices
         _, first = np.unique(np.round(air / (1e-6 * dx)), axis=0, return_index=True)
@@ -157,8 +157,9 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
     dim, dx = case.dim, case.particles.dx
     h = case.h_over_dx * dx
     reach = 2.0 * h + 2.0 * dx
-    fixed = np.concatenate([xb, air_points(case, xf, terrain, cut_trees, up, reach)])
-    dist, _ = cKDTree(xf).query(fixed, distance_upper_bound=reach)
+    tree = cKDTree(xf)
+    fixed = np.concatenate([xb, air_points(case, tree, terrain, cut_trees, up, reach)])
+    dist, _ = tree.query(fixed, distance_upper_bound=reach)
     fixed = fixed[np.isfinite(dist)]
     per = np.asarray(case.tank.periodic or [False] * dim, bool)
     both = np.concatenate([xf, fixed])
