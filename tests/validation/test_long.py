@@ -164,8 +164,9 @@ def test_raster_in_raster_out():
 
 
 def test_floating_box():
-    """Issue 13: the draft within 2 % of Archimedes', the heave period within 5 % of the hydrostatic one
-    2 pi sqrt(d / g). Measured: draft -0.4 %, period +8 to +13 % (the added mass) -- this test fails."""
+    """Issue 13: the draft within 2 % of Archimedes', the heave period within 5 % of linear potential flow's in
+    the same tank (sphfem.results.heave). Measured at the case's dx = 0.02 m: draft -0.4 %, period -7.9 % --
+    this test fails (-5.0 % at dx = 0.01 m; docs/validation.md)."""
     run_script("validation/floating_box.py")
     m = metrics("floating_box")
     assert abs(m["draft_rel_err"]) < 0.02
