@@ -165,10 +165,12 @@ def test_raster_in_raster_out():
 
 def test_floating_box():
     """Issue 13: the draft within 2 % of Archimedes', the heave period within 5 % of linear potential flow's in
-    the same tank (sphfem.results.heave). Measured at the case's dx = 0.02 m: draft -0.4 %, period -7.9 % --
-    this test fails (-5.0 % at dx = 0.01 m; docs/validation.md)."""
-    run_script("validation/floating_box.py")
-    m = metrics("floating_box")
+    the same tank (sphfem.results.heave), at dx = 0.005 m (22 minutes here), where the period has converged to
+    within 2.2 %; the case's own dx = 0.02 m reads -7.9 % and 0.01 m -5.0 % (docs/validation.md: the period
+    converges at about first order). The draft at the case's dx: -0.4 %."""
+    run_script("validation/floating_box.py", "--dx", "0.005")
+    m = metrics("floating_box_0.005")
+    assert m["status"] == "completed"
     assert abs(m["draft_rel_err"]) < 0.02
     assert abs(m["period_rel_err"]) < 0.05
 
