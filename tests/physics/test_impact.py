@@ -78,3 +78,55 @@ def test_fem_ghosts_mirror_through_the_surface():
     outside = np.minimum(np.abs(ghost[:, 1] - 0.35), np.abs(ghost[:, 1] - 0.3))
     np.testing.assert_allclose(outside, np.minimum(np.abs(x[:, 1] - 0.35), np.abs(x[:, 1] - 0.3)), atol=dx / 8)
     assert np.all(depth <= outside + dx / 8)
+
+
+DROP_CASE = """
+title = "a drop striking the floor"
+dim = 2
+[particles]
+dx = 0.01
+[tank]
+size = [0.4, 0.4]
+[[fluid]]
+min = [0.195, 0.03]
+max = [0.205, 0.04]
+[physics]
+gravity = [0.0, -1e-9]
+c0 = 10.0
+[time]
+end = 0.05
+[output]
+interval = 0.0
+vtk = false
+"""
+
+
+def test_a_lone_drop_bounces_off_a_dynamic_wall(tmp_path):
+    """Spray is fluid: one particle thrown at the floor compresses to about rho0 (1 + v/c0), the acoustic
+    compression of a drop stopped by a wall, and bounces back at its speed (measured: peak density 1.098, 1.215,
+    1.352, 1.694 rho0 and rebound 1.04, 1.05, 1.06, 1.05 v at v/c0 = 0.1, 0.2, 0.3, 0.5). The density guard's
+    default upper limit, 2.0 rho0, keeps it at 0.3 c0, where DualSPHysics' 1.3 removes it."""
+    from sphfem.case import load_case
+    from sphfem.simulation import Simulation
+
+    (tmp_path / "drop.toml").write_text(DROP_CASE)
+    for ratio, removed_at_1_3 in ((0.1, 0), (0.3, 1)):
+        results = []
+        for limits in ([], ["physics.density_limits=[0.7, 1.3]"]):
+            sim = Simulation(load_case(tmp_path / "drop.toml", limits), tmp_path / f"run_{ratio}_{len(limits)}")
+            sim.state.vel[sim.state.fluid == 1, 1] = -10.0 * ratio
+            peak = [1.0, -np.inf]
+
+            def hook(s):
+                fl = s.state.fluid == 1
+                if fl.any():
+                    peak[0] = max(peak[0], float(s.state.rho[fl].max()) / RHO)
+                    peak[1] = float(s.state.vel[fl, 1].max())
+
+            sim.hooks.append(hook)
+            results.append((sim.run()["removed_particles"], *peak))
+        (removed, rho_peak, rebound), (removed_tight, _, _) = results
+        assert removed == 0
+        assert 1.0 + 0.9 * ratio < rho_peak < 1.0 + 1.5 * ratio
+        assert rebound / (10.0 * ratio) > 0.9
+        assert removed_tight == removed_at_1_3

@@ -281,9 +281,11 @@ class Physics(Section):
         "the run-up sheet of the Buchner dam break stays on the wall, but the wall's load after the impact reads "
         "lower (docs/validation.md)", "", ge=0.0, le=1.0)
     density_limits: list[float] = _f(
-        [0.7, 1.3],
+        [0.7, 2.0],
         "a guard against instability: fluid particles whose density leaves [lo, hi] * rho0 are removed, counted "
-        "and named in summary.json (DualSPHysics' RhopOut); a stable weakly compressible flow never gets there",
+        "and named in summary.json (after DualSPHysics' RhopOut, whose 1.3 would remove spray: a lone drop "
+        "striking a wall at speed v compresses to about rho0 (1 + v / c0) and bounces back, and jets reach 0.3 c0; "
+        "2.0 keeps drops up to about 0.6 c0)",
         "",
         min_length=2,
         max_length=2,
