@@ -5,7 +5,7 @@ import pytest
 
 from sphfem.case import load_case
 from sphfem.case.load import CaseError
-from sphfem.geometry.shapes import box_depth, polygon_depth, stl_mesh
+from sphfem.geometry.shapes import box_depth, polygon_depth, stl_depth, stl_mesh
 from sphfem.simulation import Simulation
 from sphfem.sph.system import build_particles
 
@@ -105,6 +105,28 @@ def test_stl_transforms(tmp_path):
     np.testing.assert_allclose(o.min, LO, atol=1e-12)
     np.testing.assert_allclose(o.max, HI, atol=1e-12)
     np.testing.assert_allclose(boundary_points(stl_case), boundary_points(box_case), atol=1e-12)
+
+
+def test_stl_depth_splits_a_query_trimesh_refuses(monkeypatch):
+    """trimesh refuses a signed-distance query whose candidate faces would pass its memory limit (the axis of a
+    tube: every point far from every vertex); stl_depth splits such a chunk and gets the same depths: here a
+    query of more than 100 points is refused, and 1 000 points in chunks of 4 096 come out as one direct call."""
+    import trimesh
+
+    mesh = trimesh.creation.annulus(r_min=0.04, r_max=0.065, height=0.2, sections=48)
+    pts = np.random.default_rng(1).uniform(-0.07, 0.07, (1000, 3))
+    direct = trimesh.proximity.signed_distance(mesh, pts)
+    real = trimesh.proximity.signed_distance
+
+    def refusing(m, p):
+        if len(p) > 100:
+            raise MemoryError("too many candidate faces")
+        return real(m, p)
+
+    monkeypatch.setattr(trimesh.proximity, "signed_distance", refusing)
+    np.testing.assert_allclose(stl_depth(pts, mesh), direct, atol=1e-12)
+    inside_bore = np.hypot(pts[:, 0], pts[:, 1]) < 0.035
+    assert np.all(direct[inside_bore] < -0.004)  # the bore is outside the tube's material
 
 
 def test_stl_box_gives_the_box_force_history(tmp_path):

@@ -165,10 +165,25 @@ def obstacle_mesh(o):
     return stl_mesh(o.path, o.scale, o.rotate, o.translate)
 
 
-def stl_depth(pts: np.ndarray, mesh) -> np.ndarray:
+def stl_depth(pts: np.ndarray, mesh, chunk: int = 4096) -> np.ndarray:
+    """Signed depth of points (n, 3) below the closed surface ``mesh`` (negative outside), in chunks of points:
+    trimesh refuses a query whose candidate faces would take more than its memory limit (points far from every
+    vertex of a large mesh, such as the axis of a tube, have thousands each), so a refused chunk is split."""
     import trimesh
 
-    return trimesh.proximity.signed_distance(mesh, pts)
+    out = np.empty(pts.shape[0])
+    start = 0
+    while start < pts.shape[0]:
+        stop = min(pts.shape[0], start + chunk)
+        try:
+            out[start:stop] = trimesh.proximity.signed_distance(mesh, pts[start:stop])
+        except MemoryError:
+            if chunk == 1:
+                raise
+            chunk = max(1, chunk // 8)
+            continue
+        start = stop
+    return out
 
 
 def obstacle_bounds(o) -> tuple[list[float], list[float]]:
