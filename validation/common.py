@@ -30,11 +30,12 @@ def run_case(name: str, overrides, out: str):
     from sphfem.case import load_case
     from sphfem.simulation import Simulation
 
-    case = load_case(Path(__file__).parents[1] / "cases" / f"{name}.toml", list(overrides))
+    cases = Path(__file__).parents[1] / "cases"
+    case = load_case(cases / f"{name}.toml", list(overrides))
     done = Path(out) / "summary.json"
     summary = json.loads(done.read_text()) if REUSE and done.exists() else None
     if summary is None or summary.get("status") != "completed" or summary.get("t_end", 0.0) < case.time.end * (1 - 1e-9):
-        summary = Simulation(case, out).run(progress=sys.stderr.isatty())
+        summary = Simulation(case, out, cases).run(progress=sys.stderr.isatty())  # the case's files beside it
     return case, summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
 
 

@@ -184,6 +184,17 @@ def test_settling_disc():
     assert abs(m["speed_rel_err"]) < 0.05
 
 
+def test_settling_sphere():
+    """Issue 13: a sphere sinking on the axis of a tube at Re < 1 reaches Stokes' terminal speed with Haberman &
+    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; ~15 minutes here). Measured +38 % -- this test fails
+    (docs/validation.md: the bodies' no-slip)."""
+    run_script("validation/settling_sphere.py")
+    m = metrics("settling_sphere")
+    assert m["status"] == "completed"
+    assert m["reynolds"] < 1.0
+    assert abs(m["speed_rel_err"]) < 0.05
+
+
 def test_boulder_strikes_the_paper_obstacle(tmp_path):
     """Issue 13: the paper's obstacle struck by a boulder, the contact force reported apart from the fluid force
     (cases/boulder_dam_break_3d.toml at dx = 0.04 m, 0.8 s, 2.5 minutes). Measured: the boulder in front of the

@@ -1,0 +1,64 @@
+"""Validation: a sphere settling on the axis of a tube at Re < 1 (cases/settling_sphere_3d.toml).
+
+Runs the case and writes validation/results/settling_sphere.png and .json: the sphere's speed averaged over the
+second half of the run against Stokes' terminal speed with the wall correction of Haberman & Sayre (1958) for a
+sphere on the axis of a long cylinder (Happel & Brenner 1965, ch. 7), F = 6 pi mu a U K(a / R). Target (issue
+13: a sphere sinking in a viscous fluid at Re < 1 reaches Stokes' terminal velocity with the wall correction for
+the tank): within 5 %.
+
+    python validation/settling_sphere.py [--set KEY=VALUE ...]    # ~15 min on 2 cores (a = 4 dx, 185 k particles)
+    python validation/settling_sphere.py --reuse    # measure runs/settling_sphere as it is, if it ran to its end
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import common
+from common import run_case, save_run
+
+TUBE_RADIUS = 0.04  # m, the bore of cases/tube.stl
+
+
+def haberman_sayre(lam: float) -> float:
+    """Drag factor K = F / (6 pi mu a U) of a sphere of radius a on the axis of a cylinder of radius R, lam = a/R
+    (Haberman & Sayre 1958; within about 1 % of the exact values for lam <= 0.6)."""
+    return (1.0 - 0.75857 * lam**5) / (1.0 - 2.1050 * lam + 2.0865 * lam**3 - 1.7068 * lam**5 + 0.72603 * lam**6)
+
+
+def terminal_speed(a: float, radius: float, drho: float, mu: float, g: float = 9.81) -> float:
+    """Stokes' terminal speed (m/s) with the wall factor: (4/3) pi a^3 drho g = 6 pi mu a U K."""
+    return 2.0 * drho * g * a * a / (9.0 * mu * haberman_sayre(a / radius))
+
+
+def run(overrides=()) -> dict:
+    case, summary, p = run_case("settling_sphere_3d", ["output.vtk=false", *overrides], "runs/settling_sphere")
+    b = case.body[0]
+    a = 0.5 * (b.max[0] - b.min[0])
+    rho = case.physics.rho0
+    u = terminal_speed(a, TUBE_RADIUS, b.density - rho, rho * case.physics.nu)
+    late = p["t"] >= 0.5 * case.time.end
+    speed = float(-p["v_ball_z"][late].mean())
+    return {"status": summary["status"], "dx": case.particles.dx, "a_over_dx": a / case.particles.dx,
+            "a_over_R": a / TUBE_RADIUS, "wall_factor": haberman_sayre(a / TUBE_RADIUS), "terminal_speed": u,
+            "stokes_speed_unbounded": u * haberman_sayre(a / TUBE_RADIUS), "speed": speed,
+            "speed_rel_err": speed / u - 1.0, "reynolds": 2 * a * speed / case.physics.nu,
+            "wall_s": summary["wall_s"], "_t": p["t"].tolist(), "_v": (-p["v_ball_z"]).tolist()}
+
+
+def plot(ax, results) -> None:
+    for m in results:
+        ax.plot(m["_t"], m["_v"], label=f"sphfem, a = {m['a_over_dx']:.0f} dx")
+        ax.axhline(m["terminal_speed"], color="k", lw=1, label="Stokes with Haberman & Sayre's wall factor")
+        ax.axhline(m["stokes_speed_unbounded"], color="k", ls=":", lw=1, label="Stokes, unbounded")
+    ax.set(xlabel="t (s)", ylabel="settling speed (m/s)", title=f"sphere on a tube's axis, a/R = {results[0]['a_over_R']:.2f}")
+    ax.legend(fontsize=8)
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--reuse", action="store_true", help="measure runs/settling_sphere if it ran to its end")
+    args = ap.parse_args()
+    common.REUSE = args.reuse
+    save_run("settling_sphere", plot, run(args.set))
