@@ -284,8 +284,8 @@ class Physics(Section):
         [0.7, 2.0],
         "a guard against instability: fluid particles whose density leaves [lo, hi] * rho0 are removed, counted "
         "and named in summary.json (after DualSPHysics' RhopOut, whose 1.3 would remove spray: a lone drop "
-        "striking a wall at speed v compresses to about rho0 (1 + v / c0) and bounces back, and jets reach 0.3 c0; "
-        "2.0 keeps drops up to about 0.6 c0)",
+        "striking a wall at speed v compresses to about rho0 (1 + v / c0) and bounces back; SPHERIC Test 2's spray "
+        "reached 1.30 rho0; 2.0 keeps drops up to about 0.6 c0)",
         "",
         min_length=2,
         max_length=2,
