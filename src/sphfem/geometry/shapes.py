@@ -107,7 +107,8 @@ def obstacle_ghosts(o, pts: np.ndarray) -> np.ndarray:
     elif o.shape == "stl":
         import trimesh
 
-        near = trimesh.proximity.closest_point(obstacle_mesh(o), pts)[0]
+        mesh = obstacle_mesh(o)
+        near = _in_chunks(lambda x: trimesh.proximity.closest_point(mesh, x)[0], pts, pts.shape)
     else:
         raise ValueError(f"obstacle shape {o.shape!r}: its ghosts come from the box's faces")
     return 2.0 * near - pts
@@ -165,18 +166,17 @@ def obstacle_mesh(o):
     return stl_mesh(o.path, o.scale, o.rotate, o.translate)
 
 
-def stl_depth(pts: np.ndarray, mesh, chunk: int = 4096) -> np.ndarray:
-    """Signed depth of points (n, 3) below the closed surface ``mesh`` (negative outside), in chunks of points:
-    trimesh refuses a query whose candidate faces would take more than its memory limit (points far from every
-    vertex of a large mesh, such as the axis of a tube, have thousands each), so a refused chunk is split."""
-    import trimesh
-
-    out = np.empty(pts.shape[0])
+def _in_chunks(query, pts: np.ndarray, shape, chunk: int = 4096) -> np.ndarray:
+    """``query(points)`` of trimesh (a signed distance, a closest point) over ``pts`` in chunks of points, into an
+    array of ``shape``: trimesh refuses a query whose candidate faces would take more than its memory limit
+    (points far from every vertex of a large mesh, such as the axis of a tube, have thousands each), so a refused
+    chunk is split."""
+    out = np.empty(shape)
     start = 0
     while start < pts.shape[0]:
         stop = min(pts.shape[0], start + chunk)
         try:
-            out[start:stop] = trimesh.proximity.signed_distance(mesh, pts[start:stop])
+            out[start:stop] = query(pts[start:stop])
         except MemoryError:
             if chunk == 1:
                 raise
@@ -184,6 +184,13 @@ def stl_depth(pts: np.ndarray, mesh, chunk: int = 4096) -> np.ndarray:
             continue
         start = stop
     return out
+
+
+def stl_depth(pts: np.ndarray, mesh) -> np.ndarray:
+    """Signed depth of points (n, 3) below the closed surface ``mesh`` (negative outside), in chunks."""
+    import trimesh
+
+    return _in_chunks(lambda x: trimesh.proximity.signed_distance(mesh, x), pts, pts.shape[0])
 
 
 def obstacle_bounds(o) -> tuple[list[float], list[float]]:
