@@ -34,7 +34,9 @@ class Particles:
     fluid (N,)   uint8, 1 fluid, 0 boundary
     body  (N,)   int32, fluid: block index; boundary: -1 tank walls, -2 lid, k >= 0 obstacle k (then the FEM bodies)
     pid   (N,)   int64, stable particle id
-    face  (N,)   int32, tank-wall particles: the face they stand behind (geometry.lattice.tank_faces); else -1
+    face  (N,)   int32, boundary particles: the plane they stand behind for the no-slip term, a tank face
+                 (geometry.lattice.tank_faces) or, with laminar viscosity, a plane of their own (obstacles, ground,
+                 bodies; sph.system.FluidSystem); else -1
     mu    (N,)   float64, Pa s, dynamic viscosity (laminar; from the rheology for fluid particles)
     gdot  (N,)   float64, 1/s, shear rate of the last rate evaluation
     phase (N,)   int32, fluid: material index (sphfem.sph.materials; 0 the fluid of [physics]); boundary: n_materials

@@ -32,6 +32,34 @@ def test_channel_start_up(case, exact, peak):
     assert np.all((s.pos[fl, 0] >= 0) & (s.pos[fl, 0] < D))  # the periodic wrap keeps fluid in one period
 
 
+PLATE = 1.5e-4  # m: the obstacle plates' thickness (3 wall layers at d/40 and more)
+
+
+def test_poiseuille_between_obstacle_plates(tmp_path):
+    """The Poiseuille channel of the shipped case with its walls two ``[[obstacle]]`` boxes instead of the tank's
+    floor and lid: the same target, 2 % of the steady peak at d/40. The obstacles' particles stand behind planes
+    from their ghost nodes (sph.system) and get the tank walls' no-slip extrapolation; with the plain wall velocity
+    (beta = 1) the channel ran 16 % fast at the centre at d/20 (its no-slip about 0.7 dx behind the faces)."""
+    text = (CASES / "poiseuille_2d.toml").read_text()
+    text = text.replace("size = [1.0e-3, 1.0e-3]", f"size = [1.0e-3, {D + 2 * PLATE}]")
+    text = text.replace("min = [0.0, 0.0]\nmax = [1.0e-3, 1.0e-3]", f"min = [0.0, {PLATE}]\nmax = [1.0e-3, {D + PLATE}]")
+    for name, lo, hi in (("floor", 0.0, PLATE), ("roof", D + PLATE, D + 2 * PLATE)):
+        text += f'\n[[obstacle]]\nname = "{name}"\nmin = [0.0, {lo}]\nmax = [1.0e-3, {hi}]\n'
+    path = tmp_path / "plates.toml"
+    path.write_text(text)
+    sim = Simulation(load_case(path, ["output.vtk=false"]))
+    assert len(sim.case.obstacle) == 2 and np.all(sim.state.pos[sim.state.fluid == 1, 1] > PLATE)
+    peak = 1e-4 * D**2 / (8 * NU)
+    for t in TIMES:
+        while sim.t < t - 1e-12:
+            sim.dt = min(sim.dt, t - sim.t)
+            sim.step()
+        s = sim.state
+        fl = s.fluid == 1
+        err = np.abs(s.vel[fl, 0] - poiseuille(s.pos[fl, 1] - PLATE, sim.t)).max()
+        assert err < 0.02 * peak, f"t = {sim.t}: error {err / peak:.2%} of the peak"
+
+
 def regularised_channel(y, G, mu, tau_y, m, n=2001):
     """Steady channel flow of the Bingham-Papanastasiou law itself: the shear stress G |y - H| is known, so the
     shear rate solves mu g + tau_y (1 - exp(-m g)) = tau at each height (brentq) and u is its integral."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..rigid.body import RigidBody
+from ..sph.boundary import surface_planes
 
 
 class RigidCoupling:
@@ -53,3 +54,9 @@ class RigidCoupling:
     def ghosts(self, state) -> tuple[np.ndarray, np.ndarray]:
         r = self.rows
         return r, self.body.world(self.ghost_local)
+
+    def planes(self) -> np.ndarray:
+        """The planes (n, 4) the particles stand behind in the body's current pose (the no-slip term,
+        :func:`sphfem.sph.boundary.surface_planes`)."""
+        b = self.body
+        return surface_planes(b.world(b.local)[:, : b.dim], b.world(self.ghost_local)[:, : b.dim])

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..fem.body import SolidBody
+from ..sph.boundary import surface_planes
 from .surface import Attachment
 from .transfer import interpolate, spread
 
@@ -55,17 +56,30 @@ class Coupling:
         a = self.attachment
         spread(a.nodes, a.weights, self._f, self._ident, self.body.f_coupling)
 
-    def ghosts(self, state) -> tuple[np.ndarray, np.ndarray]:
-        """Rows of the body's boundary particles and their ghost nodes (n, 3): each particle's mirror image through
-        its anchor, the nearest point of the body's current surface (modified DBC, :mod:`sphfem.sph.boundary`)."""
+    def _anchors(self) -> np.ndarray:
+        """Each particle's anchor (nb, 3), the nearest point of the body's current surface."""
         a = self.attachment
         b = self.body
         x = np.zeros((len(self.pids), 3))
         interpolate(a.anchor_nodes, a.anchor_weights, b.mesh.points + b.u, self._ident, x)
+        return x
+
+    def ghosts(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """Rows of the body's boundary particles and their ghost nodes (n, 3): each particle's mirror image through
+        its anchor (modified DBC, :mod:`sphfem.sph.boundary`)."""
+        dim = self.body.dim
+        x = self._anchors()
         r = self.rows
         ghost = state.pos[r].copy()
-        ghost[:, : b.dim] = 2.0 * x[:, : b.dim] - state.pos[r, : b.dim]
+        ghost[:, :dim] = 2.0 * x[:, :dim] - state.pos[r, :dim]
         return r, ghost
+
+    def planes(self) -> np.ndarray:
+        """The planes (nb, 4) the particles stand behind on the body's current surface, through their anchors (the
+        no-slip term, :func:`sphfem.sph.boundary.surface_planes`)."""
+        dim = self.body.dim
+        x = self.surface("x")[:, :dim]
+        return surface_planes(x, 2.0 * self._anchors()[:, :dim] - x)
 
     def move_particles(self, state, dt: float) -> None:
         """Boundary particles to the body's current surface; velocity (x_new - x_old) / dt."""

@@ -99,12 +99,18 @@ FLOOR = 0
 LID_FACE = 1
 
 
+def n_tank_faces(dim: int) -> int:
+    """How many rows of :func:`tank_faces` a tank has; a particle's ``face`` at or above it names a plane of its own
+    (the no-slip planes of obstacles and bodies, :class:`sphfem.sph.system.FluidSystem`)."""
+    return 2 * dim
+
+
 def tank_faces(size) -> np.ndarray:
     """Planes of the tank's inner faces, (n_faces, 4): unit normal n (into the fluid, 3 components) and offset c,
     the fluid side being n . x > c. Face 0 floor, 1 lid, then 2 + 2a and 3 + 2a the walls at x_a = 0 and x_a = L_a.
     """
     dim = len(size)
-    out = np.zeros((2 + 2 * (dim - 1), 4))
+    out = np.zeros((n_tank_faces(dim), 4))
     out[FLOOR, dim - 1] = 1.0
     out[LID_FACE, dim - 1], out[LID_FACE, 3] = -1.0, -size[-1]
     for a in range(dim - 1):

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry.lattice import n_tank_faces
 from .eos import density_at_pressure
 from .interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
 
@@ -80,6 +81,21 @@ def box_ghosts(x: np.ndarray, lo, hi, size, dim: int, tol: float) -> np.ndarray:
     return ghost
 
 
+def surface_planes(x: np.ndarray, ghost: np.ndarray) -> np.ndarray:
+    """The planes (n, 4) that boundary particles ``x`` (n, dim) stand behind, from their ghost nodes ``ghost``
+    (n, dim), in the form of :func:`sphfem.geometry.lattice.tank_faces`: the unit normal from the particle towards
+    its ghost (into the fluid) and the offset c of the midpoint, the surface point (the fluid side n . x > c). A
+    particle on its surface (ghost = particle) gets the plane n = 0, c = 0: depth 0 behind it, no extrapolation."""
+    dim = x.shape[1]
+    out = np.zeros((x.shape[0], 4))
+    d = ghost[:, :dim] - x
+    norm = np.linalg.norm(d, axis=1)
+    ok = norm > 0.0
+    out[ok, :dim] = d[ok] / norm[ok, None]
+    out[ok, 3] = np.sum(out[ok, :dim] * 0.5 * (x[ok] + ghost[ok, :dim]), axis=1)
+    return out
+
+
 class WallPressure:
     """Sets ``p`` and ``rho`` of the tank-wall particles (and, for 'mdbc', obstacle and FEM particles) before each
     pair pass."""
@@ -109,8 +125,12 @@ class WallPressure:
         out[known] = self._has_fixed[s.pid[known]]
         return out
 
+    def _tank(self, face: np.ndarray) -> np.ndarray:
+        """Which particles (by their ``face``) are tank-wall particles."""
+        return (face >= 0) & (face < n_tank_faces(self.dim))
+
     def _members(self, s) -> np.ndarray:
-        wall = (s.fluid == 0) & ((s.face >= 0) | self._fixed_rows(s))
+        wall = (s.fluid == 0) & (self._tank(s.face) | self._fixed_rows(s))
         if self.boxes:
             body = (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
             wall[body] |= self._boxed[s.body[body]]
@@ -123,7 +143,7 @@ class WallPressure:
         ghost = tank_ghosts(x, self.size, self.mirrored, self.dim)
         body = s.body[index]
         for k, box in enumerate(self.boxes):
-            sel = (body == k) & (s.face[index] < 0)
+            sel = (body == k) & ~self._tank(s.face[index])
             if box is not None and sel.any():
                 ghost[sel] = box_ghosts(x[sel], box[0], box[1], self.size, self.dim, 0.01 * self.dx)
         fixed = self._fixed_rows(s)[index]

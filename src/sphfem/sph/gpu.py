@@ -337,7 +337,8 @@ class DeviceFluid:
     """The fluid's particle arrays on the GPU, their cell sort and which copy (device or host) is current.
 
     ``grid``: the cell grid's :class:`sphfem.sph.neighbours.GridArgs`; ``rho0`` (n_phases + 1,) kg/m^3;
-    ``faces`` (n_faces, 4) the tank faces of the no-slip term; ``lo``, ``hi`` (3,) m the box a fluid particle is
+    ``faces`` (n_faces, 4) the planes of the no-slip term (tank faces, then the
+    particles' own: :meth:`set_faces` after the movers moved theirs); ``lo``, ``hi`` (3,) m the box a fluid particle is
     removed outside of, ``periodic`` (3,) uint8 its periodic axes.
     """
 
@@ -447,6 +448,11 @@ class DeviceFluid:
         _launch("rank", self.n, self._cells, self.offsets, self._slots, self._order)
         _launch("permute", self.n, self._order, *(a[name] for name in PERMUTED), *(spare[name] for name in PERMUTED))
         self.a, self.spare = spare, a
+
+    def set_faces(self, faces: np.ndarray) -> None:
+        """The planes of the no-slip term, after the movers have moved theirs."""
+        self.faces.copy_to_device(np.ascontiguousarray(faces, dtype=np.float64))
+        self.copied += faces.nbytes
 
     def kick_drift(self, dt, eid, c0, gamma, rho_lo, rho_hi, shift_coef, shift_max, surface_floor) -> int:
         """First half kick and drift of every particle; returns how many fluid particles it flagged."""

@@ -20,7 +20,7 @@ from ..geometry.lattice import LID_FACE, box_cells, fluid_box, hydrostatic_press
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
-from .boundary import WallPressure, guard_table
+from .boundary import WallPressure, box_ghosts, guard_table, surface_planes
 from .eos import EOS, density_at_pressure, pressures
 from .integrator import BAD_DENSITY, GUARDED, KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
 from .kernels import KERNELS, kernel_w
@@ -54,6 +54,7 @@ class Derived:
     periodic: np.ndarray  # (3,) uint8
     rho0: np.ndarray  # (n_phases + 1,) kg/m^3: each material's rest density, the boundary particles' last
     ghosts: np.ndarray  # (n_initial, 3) m: fixed ghost node of each initial particle id (ground, shaped obstacles), NaN if none
+    planes: np.ndarray  # (n_initial, 4): the no-slip plane of each ground and obstacle particle id (laminar), NaN if none
     packing: tuple[float, float] | None = None  # RMS of h |sum_j V_j grad W_ij| over the fluid before packing, after it
 
 
@@ -256,11 +257,21 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     # ghost nodes fixed at the start (mDBC, mirror): the ground's, and those of obstacles that are not boxes
     static = [(len(walls) - len(ground), ground_ghosts)] if terrain is not None else []
+    # with laminar viscosity, the planes that the ground's and the obstacles' particles stand behind (the no-slip
+    # velocity extrapolation of sph.terms, as for the tank's faces), from their ghost nodes
+    slip = [(len(walls) - len(ground), walls[len(walls) - len(ground):], ground_ghosts)] if (
+        terrain is not None and laminar) else []
     first = len(walls)
     for k, o in enumerate(case.obstacle):
         pts = obstacle_shell(o, dx, layers)
-        if o.shape != "box" and ph.wall_pressure == "mdbc":
-            static.append((first, obstacle_ghosts(o, pts)))
+        if o.shape != "box" and (ph.wall_pressure == "mdbc" or laminar):
+            ghost = obstacle_ghosts(o, pts)
+            if ph.wall_pressure == "mdbc":
+                static.append((first, ghost))
+        else:
+            ghost = box_ghosts(pts, o.min, o.max, size, dim, 0.01 * dx)
+        if laminar:
+            slip.append((first, pts, ghost))
         first += len(pts)
         bound_parts.append(pts)
         bound_body.append(np.full(pts.shape[0], k, dtype=np.int32))
@@ -335,7 +346,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     ghosts = np.full((n, 3), np.nan)  # by particle id; NaN where the ghost is not fixed
     for start, gh in static:
         ghosts[xf.shape[0] + start: xf.shape[0] + start + len(gh), :dim] = gh
-    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0, ghosts, packing)
+    planes = np.full((n, 4), np.nan)  # by particle id; NaN where the particle has no plane fixed from the start
+    for start, pts, gh in slip:
+        planes[xf.shape[0] + start: xf.shape[0] + start + len(gh)] = surface_planes(pts, gh)
+    return state, Derived(dim, dx, h, c0, g, h_max, lo, hi, per, rho0, ghosts, planes, packing)
 
 
 class FluidSystem:
@@ -401,7 +415,7 @@ class FluidSystem:
         self._wet = np.zeros(self.grid.n_cells, np.uint8)  # cells holding fluid (idle walls skip the pair pass)
         self.skip_idle_walls = True
         self._grid_args = self.grid.args
-        self._faces = tank_faces(case.tank.size)
+        self._faces, self._mover_planes = self._slip_planes(laminar)
         self._rated = False  # no pair pass yet (the wall pressure's first update covers every wall particle)
         mirrored = np.array([[not p, not p] for p in d.periodic[: d.dim]], dtype=bool)
         mirrored[d.dim - 1, 1] = case.tank.lid
@@ -443,6 +457,34 @@ class FluidSystem:
             self._compact_row[pids] = np.arange(len(pids))
             full = {f.name: getattr(self._state, f.name) for f in fields(Particles)}
             self._compact = Particles(**{k: np.zeros((len(pids),) + a.shape[1:], a.dtype) for k, a in full.items()})
+
+    def _slip_planes(self, laminar: bool) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The planes of the no-slip term (``faces`` of :func:`sphfem.sph.terms.particle_rates`): the tank's faces,
+        then, with laminar viscosity, one plane for each ground, obstacle and body particle (fixed from the start,
+        or the movers' current planes, :meth:`_update_planes`), its row set in the particle's ``face``; and each
+        mover's rows in that table."""
+        faces = tank_faces(self.case.tank.size)
+        if not laminar:
+            return faces, []
+        s = self.state  # still in particle-id order
+        fixed = np.nonzero(~np.isnan(self.derived.planes[:, 0]))[0]
+        own = np.concatenate([fixed] + [c.pids for c in self.movers]).astype(np.int64)
+        rows = len(faces) + np.arange(len(own))
+        s.face[own] = rows
+        table = np.zeros((len(faces) + len(own), 4))
+        table[: len(faces)] = faces
+        table[rows[: len(fixed)]] = self.derived.planes[fixed]
+        movers, first = [], len(faces) + len(fixed)
+        for c in self.movers:
+            movers.append(np.arange(first, first + len(c.pids)))
+            first += len(c.pids)
+        return table, movers
+
+    def _update_planes(self) -> bool:
+        """The movers' no-slip planes in their current shape and pose; True if there are any."""
+        for c, rows in zip(self.movers, self._mover_planes):
+            self._faces[rows] = c.planes()
+        return bool(self._mover_planes)
 
     def coupling_state(self) -> Particles:
         """The particles as the couplings see them (:attr:`state` on the CPU). On the GPU backend, while the
@@ -513,6 +555,7 @@ class FluidSystem:
         if self.walls is not None:
             self.walls.update(s, self.cells, self.params.kernel, self.derived.h, everywhere=not self._rated)
         self._rated = True
+        self._update_planes()
         if self._surf.shape[0] != s.n:
             self._surf = np.zeros(s.n, np.uint8)
         if self.skip_idle_walls:
@@ -654,6 +697,8 @@ class FluidSystem:
             self.walls.update(s, self.cells, self.params.kernel, d.h, everywhere=not self._rated)
             gpu.upload(s, self._surf)
             gpu.host_current = False
+        if self._update_planes():
+            gpu.set_faces(self._faces)
         gpu.rates(self.params)
         if self._rheology:
             self._nu = gpu.viscosity(self._law, self._law_prm)

@@ -24,7 +24,10 @@ own equation of state p = c0^2 (rho - rho0_phase).
   a_i += sum_j m_j 2 mu_ij/(rho_i rho_j) (x_ij . grad_i W_ij)/(|x_ij|^2 + 0.01 h^2) v_ij,
   with their no-slip treatment of the tank walls: for a fluid-wall pair v_ij = beta (v_i - v_wall),
   beta = 1 + d_wall / max(d_fluid, h/4), the distances to the wall face (Morris caps beta at 1.5; with
-  h = 2 dx the wall layers reach 2.5 dx deep and the cap leaves the channel 7 % fast) (obstacles: beta = 1),
+  h = 2 dx the wall layers reach 2.5 dx deep and the cap leaves the channel 7 % fast); the particles of obstacles,
+  the ground and bodies each stand behind a plane of their own (the tangent plane through the nearest point of the
+  surface, from their ghost nodes: :func:`sphfem.sph.boundary.surface_planes`; a moving body's planes move with it),
+  and get the same extrapolation (with beta = 1 an obstacle's no-slip lay about 0.7 dx behind its face),
   or, with the ``muller`` kernel, Müller et al. (2003) as in Ren & Shu (2020):
   a_i += mu/rho_i sum_j m_j (v_j - v_i)/rho_j lap W_visc(r);
   mu is each particle's own (generalised Newtonian rheology, :mod:`sphfem.sph.rheology`) and a fluid pair takes
@@ -119,8 +122,9 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
     ``surf``), one plain function for both targets. Particles must be sorted by cell (``offsets``).
 
-    ``face`` (N,) and ``faces`` (n_faces, 4): the tank face each wall particle stands behind, for the no-slip
-    velocity extrapolation of the laminar viscous term (Morris et al. 1997). ``mu`` (N,) Pa s: each fluid
+    ``face`` (N,) and ``faces`` (n_faces, 4): the plane each boundary particle stands behind (a tank face, or a
+    plane of its own; -1: none), for the no-slip velocity extrapolation of the laminar viscous term (Morris et al.
+    1997). ``mu`` (N,) Pa s: each fluid
     particle's dynamic viscosity (laminar); ``gdot`` (N,) 1/s receives its shear rate sqrt(2 D:D), from the SPH
     velocity gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
     ``phase`` (N,) and ``rho0`` (n_phases,) kg/m^3: each particle's phase and the phases' rest densities.
