@@ -71,6 +71,7 @@ def assert_same(source, *overrides, steps=3):
     ("rain_pool_2d.toml", []),  # a source: new particles on the host
     ("inlet_channel_2d.toml", []),  # an inlet buffer
     ("floating_box_2d.toml", ["particles.dx=0.04"]),  # a rigid body moving its particles
+    ("settling_disc_2d.toml", ["particles.dx=0.005"]),  # laminar: a body's no-slip planes move with it
 ])
 def test_cuda_matches_cpu_2d(case, overrides):
     assert_same(CASES / case, *overrides)
