@@ -177,7 +177,8 @@ def test_floating_box():
 
 def test_settling_disc():
     """Issue 13 (the 2-D analogue of Stokes' sphere with the wall correction): a disc settling between two walls
-    at Re < 1 reaches Faxen's terminal speed within 5 %."""
+    at Re < 1 reaches Faxen's terminal speed within 5 %. Measured -14.3 % since the bodies' no-slip (-3.8 % before,
+    two errors cancelling) -- this test fails (docs/validation.md: rigid bodies)."""
     run_script("validation/settling_disc.py")
     m = metrics("settling_disc")
     assert m["reynolds"] < 1.0
@@ -186,13 +187,23 @@ def test_settling_disc():
 
 def test_settling_sphere():
     """Issue 13: a sphere sinking on the axis of a tube at Re < 1 reaches Stokes' terminal speed with Haberman &
-    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; ~15 minutes here). Measured +38 % -- this test fails
-    (docs/validation.md: the bodies' no-slip)."""
+    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 15-28 minutes here). Measured +14.4 % (+38 % before the
+    bodies' no-slip) -- this test fails (docs/validation.md: rigid bodies)."""
     run_script("validation/settling_sphere.py")
     m = metrics("settling_sphere")
     assert m["status"] == "completed"
     assert m["reynolds"] < 1.0
     assert abs(m["speed_rel_err"]) < 0.05
+
+
+def test_spinning_disc_torque():
+    """Issue 13: the viscous torque on a disc turning in a closed square tank at Re = 0.04, within 5 % of circular
+    Couette flow's between the tank's inscribed and circumscribed circles. Measured -52 %: Morris' Laplacian form
+    gives a wall mu du/dn, not the full stress -- this test fails (docs/validation.md: a turning body)."""
+    run_script("validation/spinning_disc.py")
+    m = metrics("spinning_disc")
+    assert m["reynolds"] < 1.0
+    assert abs(m["rel_err_full_stress"]) < 0.05
 
 
 def test_boulder_strikes_the_paper_obstacle(tmp_path):

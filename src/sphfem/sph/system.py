@@ -464,6 +464,7 @@ class FluidSystem:
         or the movers' current planes, :meth:`_update_planes`), its row set in the particle's ``face``; and each
         mover's rows in that table."""
         faces = tank_faces(self.case.tank.size)
+        self._plane_of_pid = None
         if not laminar:
             return faces, []
         s = self.state  # still in particle-id order
@@ -471,6 +472,7 @@ class FluidSystem:
         own = np.concatenate([fixed] + [c.pids for c in self.movers]).astype(np.int64)
         rows = len(faces) + np.arange(len(own))
         s.face[own] = rows
+        self._plane_of_pid = s.face.copy()  # (a checkpoint's particles get theirs back by id: restore)
         table = np.zeros((len(faces) + len(own), 4))
         table[: len(faces)] = faces
         table[rows[: len(fixed)]] = self.derived.planes[fixed]
@@ -730,6 +732,10 @@ class FluidSystem:
         """Put back the state of :meth:`checkpoint` (the system was built from the same case)."""
         arrays = tree["particles"]
         self.state = Particles(**{f.name: np.ascontiguousarray(arrays[f.name]) for f in fields(Particles)})
+        if self._plane_of_pid is not None:  # the planes' rows of this build (a checkpoint may predate them)
+            s = self._state
+            known = s.pid < len(self._plane_of_pid)
+            s.face[known] = self._plane_of_pid[s.pid[known]]
         self._surf = np.ascontiguousarray(tree["surf_buffer"])
         self.vmax, self.amax, self.dt_next, self._nu = tree["vmax"], tree["amax"], tree["dt_next"], tree["nu"]
         self._rated = tree["rated"]
