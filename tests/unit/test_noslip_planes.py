@@ -70,3 +70,24 @@ def test_a_settling_discs_planes_move_with_it():
     x, n, depth, r = x[off], n[off], depth[off], r[off]
     np.testing.assert_allclose(n, r / np.linalg.norm(r, axis=1, keepdims=True), atol=1e-9)
     np.testing.assert_allclose(depth, 0.01 - np.linalg.norm(r, axis=1), atol=1e-9)
+
+
+def test_a_resumed_run_keeps_the_planes(tmp_path):
+    """A laminar run with a moving body, checkpointed and resumed, reaches the state of the run that went on (the
+    particles' plane rows come back by particle id, the body's planes from its pose)."""
+    def build(steps, out):
+        case = load_case(CASES / "settling_disc_2d.toml", ["particles.dx=0.005", f"time.max_steps={steps}",
+                                                           "output.vtk=false"])
+        return Simulation(case, out)
+
+    whole = build(12, tmp_path / "whole")
+    whole.run()
+    build(6, tmp_path / "split").run()
+    resumed = Simulation.resume(tmp_path / "split", overrides=["time.max_steps=12"])
+    resumed.run()
+    a, b = whole.state, resumed.state
+    oa, ob = np.argsort(a.pid), np.argsort(b.pid)
+    np.testing.assert_array_equal(a.face[oa], b.face[ob])
+    for name in ("pos", "vel", "rho"):
+        x, y = getattr(a, name)[oa], getattr(b, name)[ob]
+        assert np.abs(x - y).max() <= 1e-12 * np.abs(x).max(), name

@@ -259,8 +259,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     static = [(len(walls) - len(ground), ground_ghosts)] if terrain is not None else []
     # with laminar viscosity, the planes that the ground's and the obstacles' particles stand behind (the no-slip
     # velocity extrapolation of sph.terms, as for the tank's faces), from their ghost nodes
-    slip = [(len(walls) - len(ground), walls[len(walls) - len(ground):], ground_ghosts)] if (
-        terrain is not None and laminar) else []
+    slip = [(len(walls) - len(ground), ground, ground_ghosts)] if terrain is not None and laminar else []
     first = len(walls)
     for k, o in enumerate(case.obstacle):
         pts = obstacle_shell(o, dx, layers)
@@ -415,7 +414,7 @@ class FluidSystem:
         self._wet = np.zeros(self.grid.n_cells, np.uint8)  # cells holding fluid (idle walls skip the pair pass)
         self.skip_idle_walls = True
         self._grid_args = self.grid.args
-        self._faces, self._mover_planes = self._slip_planes(laminar)
+        self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(laminar)
         self._rated = False  # no pair pass yet (the wall pressure's first update covers every wall particle)
         mirrored = np.array([[not p, not p] for p in d.periodic[: d.dim]], dtype=bool)
         mirrored[d.dim - 1, 1] = case.tank.lid
@@ -458,21 +457,20 @@ class FluidSystem:
             full = {f.name: getattr(self._state, f.name) for f in fields(Particles)}
             self._compact = Particles(**{k: np.zeros((len(pids),) + a.shape[1:], a.dtype) for k, a in full.items()})
 
-    def _slip_planes(self, laminar: bool) -> tuple[np.ndarray, list[np.ndarray]]:
+    def _slip_planes(self, laminar: bool) -> tuple[np.ndarray, list[np.ndarray], np.ndarray | None]:
         """The planes of the no-slip term (``faces`` of :func:`sphfem.sph.terms.particle_rates`): the tank's faces,
         then, with laminar viscosity, one plane for each ground, obstacle and body particle (fixed from the start,
-        or the movers' current planes, :meth:`_update_planes`), its row set in the particle's ``face``; and each
-        mover's rows in that table."""
+        or the movers' current planes, :meth:`_update_planes`), its row set in the particle's ``face``; each
+        mover's rows in that table; and every initial particle's ``face`` by id (for :meth:`restore`; None without
+        planes of their own)."""
         faces = tank_faces(self.case.tank.size)
-        self._plane_of_pid = None
         if not laminar:
-            return faces, []
+            return faces, [], None
         s = self.state  # still in particle-id order
         fixed = np.nonzero(~np.isnan(self.derived.planes[:, 0]))[0]
         own = np.concatenate([fixed] + [c.pids for c in self.movers]).astype(np.int64)
         rows = len(faces) + np.arange(len(own))
         s.face[own] = rows
-        self._plane_of_pid = s.face.copy()  # (a checkpoint's particles get theirs back by id: restore)
         table = np.zeros((len(faces) + len(own), 4))
         table[: len(faces)] = faces
         table[rows[: len(fixed)]] = self.derived.planes[fixed]
@@ -480,7 +478,7 @@ class FluidSystem:
         for c in self.movers:
             movers.append(np.arange(first, first + len(c.pids)))
             first += len(c.pids)
-        return table, movers
+        return table, movers, s.face.copy()
 
     def _update_planes(self) -> bool:
         """The movers' no-slip planes in their current shape and pose; True if there are any."""
