@@ -16,17 +16,22 @@ D, NU = 1e-3, 1e-6
 TIMES = [0.0225, 0.045, 0.1125, 0.225, 1.0]  # 1 s is steady: the slowest mode has decayed by exp(-pi^2)
 
 
-@pytest.mark.parametrize("case, exact, peak", [("poiseuille_2d.toml", poiseuille, 1e-4 * D**2 / (8 * NU)),
-                                               ("couette_2d.toml", couette, 1.25e-5)])
-def test_channel_start_up(case, exact, peak):
-    sim = Simulation(load_case(CASES / case, ["output.vtk=false"]))
+def errors_at_times(sim, exact, offset=0.0):
+    """At each of TIMES: the state, its fluid rows and the largest |u_x - exact(y - offset, t)| over the fluid."""
     for t in TIMES:
         while sim.t < t - 1e-12:
             sim.dt = min(sim.dt, t - sim.t)
             sim.step()
         s = sim.state
         fl = s.fluid == 1
-        err = np.abs(s.vel[fl, 0] - exact(s.pos[fl, 1], sim.t)).max()
+        yield s, fl, np.abs(s.vel[fl, 0] - exact(s.pos[fl, 1] - offset, sim.t)).max()
+
+
+@pytest.mark.parametrize("case, exact, peak", [("poiseuille_2d.toml", poiseuille, 1e-4 * D**2 / (8 * NU)),
+                                               ("couette_2d.toml", couette, 1.25e-5)])
+def test_channel_start_up(case, exact, peak):
+    sim = Simulation(load_case(CASES / case, ["output.vtk=false"]))
+    for s, fl, err in errors_at_times(sim, exact):
         assert err < 0.02 * peak, f"t = {sim.t}: error {err / peak:.2%} of the peak"
         assert np.abs(s.vel[fl, 1]).max() < 1e-4 * peak
     assert np.all((s.pos[fl, 0] >= 0) & (s.pos[fl, 0] < D))  # the periodic wrap keeps fluid in one period
@@ -50,13 +55,7 @@ def test_poiseuille_between_obstacle_plates(tmp_path):
     sim = Simulation(load_case(path, ["output.vtk=false"]))
     assert len(sim.case.obstacle) == 2 and np.all(sim.state.pos[sim.state.fluid == 1, 1] > PLATE)
     peak = 1e-4 * D**2 / (8 * NU)
-    for t in TIMES:
-        while sim.t < t - 1e-12:
-            sim.dt = min(sim.dt, t - sim.t)
-            sim.step()
-        s = sim.state
-        fl = s.fluid == 1
-        err = np.abs(s.vel[fl, 0] - poiseuille(s.pos[fl, 1] - PLATE, sim.t)).max()
+    for _, _, err in errors_at_times(sim, poiseuille, PLATE):
         assert err < 0.02 * peak, f"t = {sim.t}: error {err / peak:.2%} of the peak"
 
 
