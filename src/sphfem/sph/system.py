@@ -267,7 +267,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
             ghost = obstacle_ghosts(o, pts)
             if ph.wall_pressure == "mdbc":
                 static.append((first, ghost))
-        else:
+        elif laminar:  # a box (mDBC takes a box's ghosts from its faces as it goes: WallPressure)
             ghost = box_ghosts(pts, o.min, o.max, size, dim, 0.01 * dx)
         if laminar:
             slip.append((first, pts, ghost))
