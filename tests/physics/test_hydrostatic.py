@@ -87,3 +87,18 @@ def test_hydrostatic_2d_wall_diffusion(run_case):
     fl = s.fluid == 1
     assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * depth)
     assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < 1.0 and s.pos[fl, 1].min() > 0
+
+
+def test_tank_at_rest_without_density_diffusion(run_case):
+    """The continuity equation takes the velocity at the step's end (sph/integrator.py). With the half-step
+    velocity it did, every acoustic mode grew by (omega dt)^2 / 4 a step, and only the density diffusion held
+    the tank at rest: without it (delta-SPH, no shifting) it blew up and stopped as unstable at 0.87 s (0.55 s at
+    dx = 0.02 m). Measured now: largest speed 0.16 % of sqrt(gH) at 1 s (0.15 % at 0.02 m)."""
+    summary, probes, sim = run_case("hydrostatic_2d.toml", "output.vtk=false", "particles.dx=0.04",
+                                    'physics.scheme="delta_sph"', "physics.density_diffusion=false",
+                                    "physics.shifting=false")
+    assert summary["status"] == "completed"
+    s = sim.state
+    fl = s.fluid == 1
+    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * 1.0)
+    assert settled_mean(probes, "p_mid", 0.5) == pytest.approx(RHO * G * 0.5, rel=0.03)

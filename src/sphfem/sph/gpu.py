@@ -34,7 +34,7 @@ import numba as nb
 import numpy as np
 
 from ..state import Particles
-from .integrator import particle_kick, particle_kick_drift
+from .integrator import particle_continuity_velocity, particle_kick, particle_kick_drift
 from .neighbours import GridArgs, cell_of, cell_wet
 from .rheology import particle_viscosity
 from .sources import inlet_particle
@@ -107,6 +107,7 @@ def _on_device(f):
 _rates = _on_device(particle_rates)
 _kick_drift = _on_device(particle_kick_drift)
 _kick = _on_device(particle_kick)
+_vcon = _on_device(particle_continuity_velocity)
 _cell_of = _on_device(cell_of)
 _cell_wet = _on_device(cell_wet)
 _viscosity = _on_device(particle_viscosity)
@@ -254,11 +255,16 @@ def _k_put_rows(rows, buf, pos, vel):
             vel[i, d] = buf[k, 3 + d]
 
 
-def _k_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho, gdot,
-             shift, surf_last, surf):
+def _k_vcon(vel, acc, fluid, half_dt, vcon):
+    for i in range(cuda.grid(1), vel.shape[0], cuda.gridsize(1)):
+        _vcon(i, vel, acc, fluid, half_dt, vcon)
+
+
+def _k_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
+             gdot, shift, surf_last, surf):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
-        _rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho, gdot,
-               shift, surf_last, surf)
+        _rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
+               gdot, shift, surf_last, surf)
 
 
 def _k_kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard,
@@ -315,8 +321,8 @@ def _k_viscosity(gdot, fluid, phase, law, prm, rho0, mu, top):
         cuda.atomic.nanmax(top, 0, s[0])
 
 
-KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "rates", "kick_drift", "kick", "viscosity",
-           "row_of_pid", "rows_of", "take_rows", "put_rows", "inlet")
+KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "vcon", "rates", "kick_drift", "kick",
+           "viscosity", "row_of_pid", "rows_of", "take_rows", "put_rows", "inlet")
 _compiled: dict = {}
 
 
@@ -379,6 +385,7 @@ class DeviceFluid:
             self._cells = cuda.device_array(self.n, dtype=np.int64)
             self._order = cuda.device_array(self.n, dtype=np.int64)
             self._slots = cuda.device_array(self.n, dtype=np.int64)
+            self._vcon = cuda.device_array((self.n, 3), dtype=np.float64)
         else:
             for name in FIELDS:
                 self.a[name].copy_to_device(np.ascontiguousarray(getattr(state, name)))
@@ -463,11 +470,13 @@ class DeviceFluid:
                 shift_coef, shift_max, a["surf"], surface_floor, self._count)
         return int(self._count.copy_to_host()[0])
 
-    def rates(self, prm) -> None:
-        """The pair pass (rates of every particle); the surface classes of this pass become the last ones."""
+    def rates(self, prm, dt: float = 0.0) -> None:
+        """The pair pass (rates of every particle) at the end of a step of size ``dt``; the surface classes of this
+        pass become the last ones."""
         a = self.a
         _launch("wet", self.n_cells, a["fluid"], self.offsets, self.wet)
-        _launch("rates", self.n, a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"],
+        _launch("vcon", self.n, a["vel"], a["acc"], a["fluid"], 0.5 * dt, self._vcon)
+        _launch("rates", self.n, a["pos"], a["vel"], self._vcon, a["rho"], a["mass"], a["p"], a["fluid"], a["phase"],
                 self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.wet, self.grid, prm, a["acc"], a["drho"],
                 a["gdot"], a["shift"], a["surf"], self.surf_last)
         a["surf"], self.surf_last = self.surf_last, a["surf"]
@@ -518,7 +527,8 @@ def kernel_args(fluid) -> dict[str, tuple]:
         "rank": (index, offsets, index, index),
         "permute": (index, *(a[name] for name in PERMUTED), *(a[name] for name in PERMUTED)),
         "wet": (a["fluid"], offsets, fluid._wet),
-        "rates": (a["pos"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"], fluid._rho0, a["face"],
+        "vcon": (a["vel"], a["acc"], a["fluid"], 0.5, a["acc"]),
+        "rates": (a["pos"], a["vel"], a["vel"], a["rho"], a["mass"], a["p"], a["fluid"], a["phase"], fluid._rho0, a["face"],
                   fluid._faces, a["mu"], offsets, fluid._wet, fluid._grid_args, fluid.params, a["acc"], a["drho"], a["gdot"],
                   a["shift"], a["surf"], a["surf"]),
         "kick_drift": (a["pos"], a["vel"], a["acc"], a["rho"], a["drho"], a["p"], a["fluid"], a["phase"], 1.0,

@@ -1,11 +1,19 @@
 """Leapfrog (kick-drift-kick) for SPH, one rate evaluation per step.
 
     v^{n+1/2} = v^n + dt/2 a^n,   rho^{n+1/2} = rho^n + dt/2 drho^n,   x^{n+1} = x^n + dt v^{n+1/2}
-    (a, drho)^{n+1} = rates(x^{n+1}, v^{n+1/2}, rho^{n+1/2}, p(rho^{n+1/2} + dt/2 drho^n))
+    (a, drho)^{n+1} = rates(x^{n+1}, v^{n+1/2}, v^{n+1/2} + dt/2 a^n, rho^{n+1/2}, p(rho^{n+1/2} + dt/2 drho^n))
     v^{n+1} = v^{n+1/2} + dt/2 a^{n+1},   rho^{n+1} = rho^{n+1/2} + dt/2 drho^{n+1}
 
 Density is kicked like velocity: a lagged full-step update rho^{n+1} = rho^n + dt drho^n is an explicit Euler
 step of the acoustic system and blows up in splashing fronts.
+
+The continuity equation takes the velocity at t^{n+1} as far as it is known before the pass,
+v^{n+1/2} + dt/2 a^n (:func:`continuity_velocity`; the momentum terms keep v^{n+1/2}). With v^{n+1/2} there,
+rho^{n+1} = rho^n + dt/2 (drho^n + drho^{n+1}) advanced the density over [t^n, t^{n+1}] with the mean of
+v^{n-1/2} and v^{n+1/2}, the velocity at t^n instead of the step's middle: an acoustic mode of frequency omega
+then grows by (omega dt)^2 / 4 a step, which only the density diffusion held back (a closed tank at rest
+without it blew up within 0.5 s). With the velocity at t^{n+1} the growth is (omega dt)^4 / 4 a step
+(tests/unit/test_integrator.py).
 
 Boundary particles do not move here (rigid walls; FEM-driven ones get their motion from the coupling) and
 their density is clamped at rho >= rho0 (DualSPHysics' DBC). Each particle's rest density is its phase's
@@ -147,6 +155,22 @@ def particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, r
             r = r0
         flag[i] = KEEP
     p[i] = pressure(eid, r, r0, c0, gamma)
+
+
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+def continuity_velocity(vel, acc, fluid, half_dt, vcon):
+    """The velocities the continuity equation takes (the CPU driver of :func:`particle_continuity_velocity`)."""
+    for i in nb.prange(vel.shape[0]):
+        particle_continuity_velocity(i, vel, acc, fluid, half_dt, vcon)
+
+
+@nb.njit(cache=True, inline="always")
+def particle_continuity_velocity(i, vel, acc, fluid, half_dt, vcon):
+    """vcon[i] = v^{n+1/2} + dt/2 a^n for a fluid particle (its velocity at the end of the step as known before
+    the pass), v for a boundary particle (its own motion, set by the wall or the coupling)."""
+    c = half_dt if fluid[i] == 1 else 0.0
+    for d in range(3):
+        vcon[i, d] = vel[i, d] + c * acc[i, d]
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)

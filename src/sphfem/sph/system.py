@@ -22,7 +22,7 @@ from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_p
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
 from .boundary import WallPressure, box_ghosts, guard_table, surface_planes
 from .eos import EOS, density_at_pressure, pressures
-from .integrator import BAD_DENSITY, GUARDED, KEEP, NON_FINITE, OUT_OF_DOMAIN, kick, kick_drift, stable_dt
+from .integrator import BAD_DENSITY, GUARDED, KEEP, NON_FINITE, OUT_OF_DOMAIN, continuity_velocity, kick, kick_drift, stable_dt
 from .kernels import KERNELS, kernel_w
 from .materials import phase_of, phase_tables, resolve_materials, used_phases
 from .neighbours import CellList, Grid, wet_cells
@@ -385,6 +385,7 @@ class FluidSystem:
             wall_delta=ph.wall_diffusion,
         )
         self._surf = np.zeros(self.state.n, np.uint8)
+        self._vcon = np.zeros((self.state.n, 3))  # the continuity equation's velocities (scratch of _rates)
         self._eos = EOS[ph.eos]
         self.materials = resolve_materials(case)
         self._rho0, self._law, self._law_prm = phase_tables(self.materials, ph.rho0)
@@ -439,7 +440,7 @@ class FluidSystem:
             for c in self.movers:
                 c.move_particles(self.state, 0.0)
             self._sort()
-        self._rates()
+        self._rates(0.0)
         vmax, amax = self._maxima_after_kick(0.0)
         self.dt_next = stable_dt(d.h, d.c0, vmax, amax, case.time.cfl, self._nu)
         self.vmax, self.amax = vmax, amax
@@ -550,7 +551,8 @@ class FluidSystem:
         if self.movers:
             self._locate(self.state)
 
-    def _rates(self) -> None:
+    def _rates(self, dt: float = 0.0) -> None:
+        """The pair pass at the end of a step of size ``dt`` (0: the first pass)."""
         s = self.state
         if self.walls is not None:
             self.walls.update(s, self.cells, self.params.kernel, self.derived.h, everywhere=not self._rated)
@@ -562,9 +564,12 @@ class FluidSystem:
             wet_cells(s.fluid, self.cells.offsets, self._wet)
         else:  # every cell counts as wet: every wall particle walks its cells (the cost before, for benchmarks)
             self._wet[:] = 1
-        compute_rates(s.pos, s.vel, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces, s.mu,
-                      self.cells.offsets, self._wet, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift, s.surf,
-                      self._surf)
+        if self._vcon.shape[0] != s.n:
+            self._vcon = np.zeros((s.n, 3))
+        continuity_velocity(s.vel, s.acc, s.fluid, 0.5 * dt, self._vcon)
+        compute_rates(s.pos, s.vel, self._vcon, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces,
+                      s.mu, self.cells.offsets, self._wet, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift,
+                      s.surf, self._surf)
         s.surf, self._surf = self._surf, s.surf
         if self._rheology:
             self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)
@@ -662,7 +667,7 @@ class FluidSystem:
         if self.sources:
             self._run_sources(t_new - dt, t_new)
         self._sort()
-        self._rates()
+        self._rates(dt)
         vmax, amax = self._maxima_after_kick(dt)
         if not (math.isfinite(vmax) and math.isfinite(amax)):
             raise Unstable(f"non-finite fluid velocity or acceleration at t = {t_new:.6g} s")
@@ -699,7 +704,7 @@ class FluidSystem:
             gpu.host_current = False
         if self._update_planes():
             gpu.set_faces(self._faces)
-        gpu.rates(self.params)
+        gpu.rates(self.params, dt)
         if self._rheology:
             self._nu = gpu.viscosity(self._law, self._law_prm)
         v2, a2 = gpu.kick(dt)

@@ -2,7 +2,8 @@
 
 One gather pass over the cell-sorted particles computes, for every particle i,
 
-* continuity (Monaghan 1992; multiphase-safe volume form):   drho_i = rho_i sum_j V_j v_ij . grad_i W_ij
+* continuity (Monaghan 1992; multiphase-safe volume form):   drho_i = rho_i sum_j V_j v_ij . grad_i W_ij, with
+  the velocities ``vcon`` at the step's end (:func:`sphfem.sph.integrator.continuity_velocity`)
 * delta-SPH density diffusion (Molteni & Colagrossi 2009) with the hydrostatic correction of
   Fourtakas et al. (2019), between fluid particles of the same phase only (the densities of two phases differ by
   their rest densities: diffusing density across the interface would move mass between the phases):
@@ -107,21 +108,23 @@ class PairParams(NamedTuple):
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def compute_rates(pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
-                  gdot, shift, surf_last, surf):
+def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
+                  drho, gdot, shift, surf_last, surf):
     """The CPU driver of :func:`particle_rates`: every particle, in parallel (the CUDA driver is
     :mod:`sphfem.sph.gpu`)."""
     for i in nb.prange(pos.shape[0]):
-        particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
-                       drho, gdot, shift, surf_last, surf)
+        particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm,
+                       acc, drho, gdot, shift, surf_last, surf)
 
 
 @nb.njit(cache=True, inline="always")
-def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
-                   gdot, shift, surf_last, surf):
+def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
+                   drho, gdot, shift, surf_last, surf):
     """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
     ``surf``), one plain function for both targets. Particles must be sorted by cell (``offsets``).
 
+    ``vel`` (N, 3) m/s the velocities of the momentum terms (v^{n+1/2}), ``vcon`` those of the continuity equation
+    (v^{n+1/2} + dt/2 a^n for fluid particles: :mod:`sphfem.sph.integrator`).
     ``face`` (N,) and ``faces`` (n_faces, 4): the plane each boundary particle stands behind (a tank face, or a
     plane of its own; -1: none), for the no-slip velocity extrapolation of the laminar viscous term (Morris et al.
     1997). ``mu`` (N,) Pa s: each fluid
@@ -145,6 +148,7 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
     inv_c2 = 1.0 / (prm.c0 * prm.c0)
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
+    uci, vci, wci = vcon[i, 0], vcon[i, 1], vcon[i, 2]
     rhoi = rho[i]
     pi = p[i]
     fi = fluid[i]
@@ -203,7 +207,7 @@ def particle_rates(i, pos, vel, rho, mass, p, fluid, phase, rho0, face, faces, m
             rhoj = rho[j]
             mj = mass[j]
             vj = mj / rhoj
-            cont += vj * vdotr * f
+            cont += vj * ((uci - vcon[j, 0]) * dx + (vci - vcon[j, 1]) * dy + (wci - vcon[j, 2]) * dz) * f
             if fi == 1:
                 if do_shift:
                     wr = kernel_w(kid, r, h, dim) / prm.w_dx
