@@ -11,9 +11,10 @@ The continuity equation takes the velocity at t^{n+1} as far as it is known befo
 v^{n+1/2} + dt/2 a^n (:func:`continuity_velocity`; the momentum terms keep v^{n+1/2}). With v^{n+1/2} there,
 rho^{n+1} = rho^n + dt/2 (drho^n + drho^{n+1}) advanced the density over [t^n, t^{n+1}] with the mean of
 v^{n-1/2} and v^{n+1/2}, the velocity at t^n instead of the step's middle: an acoustic mode of frequency omega
-then grows by (omega dt)^2 / 4 a step, which only the density diffusion held back (a closed tank at rest
-without it blew up within 0.5 s). With the velocity at t^{n+1} the growth is (omega dt)^4 / 4 a step
-(tests/unit/test_integrator.py).
+then grows by (omega dt)^2 / 4 a step (in a one-mode model of the scheme), which only the density diffusion
+held back: without it the 2-D tank at rest stopped as unstable at 0.55 s. With the velocity at t^{n+1} the
+growth is (omega dt)^4 / 4 a step, and the same tank stays at rest
+(tests/physics/test_hydrostatic.py::test_tank_at_rest_without_density_diffusion).
 
 Boundary particles do not move here (rigid walls; FEM-driven ones get their motion from the coupling) and
 their density is clamped at rho >= rho0 (DualSPHysics' DBC). Each particle's rest density is its phase's
