@@ -109,7 +109,8 @@ class Simulation:
 
         def couple(pids):
             fem = [Coupling(b, a, p) for b, a, p in zip(self.solids, attachments, pids)]
-            return fem + [RigidCoupling(b, p, dx) for b, p in zip(bodies, pids[len(fem):])]
+            laminar = case.physics.viscosity != "artificial"
+            return fem + [RigidCoupling(b, p, dx, laminar) for b, p in zip(bodies, pids[len(fem):])]
 
         try:
             self.fluid = FluidSystem(case, boundaries, couple, cuts) if case.fluid else None

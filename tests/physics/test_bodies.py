@@ -179,6 +179,62 @@ def test_held_disc_takes_archimedes_buoyancy(tmp_path):
     assert np.mean(p["F_y"][late]) == pytest.approx(1000.0 * 9.81 * math.pi * 0.01**2, rel=0.015)
 
 
+def turning_body_case(dim: int, omega: float = 2.0) -> str:
+    """A sphere (a disc in 2-D) of radius 0.02 m turning at ``omega`` about z in the middle of a closed box of oil."""
+    lo, hi = [0.03] * dim, [0.07] * dim
+    spin = f"[[0.0, {omega}]]" if dim == 2 else f"[[0.0, 0.0, 0.0, {omega}]]"
+    return f"""dim = {dim}
+[particles]
+dx = 0.005
+[tank]
+size = {[0.1] * dim}
+lid = true
+[[fluid]]
+min = {[0.0] * dim}
+max = {[0.1] * dim}
+[physics]
+gravity = {[0.0] * dim}
+viscosity = "laminar"
+nu = 5e-3
+rho0 = 1000.0
+c0 = 2.0
+[[body]]
+name = "ball"
+shape = "sphere"
+min = {lo}
+max = {hi}
+motion = "prescribed"
+mass = 1.0
+velocity_table = [[0.0{", 0.0" * dim}]]
+angular_velocity_table = {spin}
+[time]
+end = 0.01
+[output]
+vtk = false
+"""
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_turning_body_takes_the_full_viscous_stress(dim):
+    """Besides the Laplacian form's traction mu du/dn, a turning body wetted all round takes mu n x Omega over its
+    surface (sphfem.coupling.rigid): no force and the moment -2 mu V Omega, whatever the flow. Its skin reads the
+    viscosity of the fluid about it from the pair pass (rho nu, to round-off). The skin's equal shares, scaled to
+    the divergence theorem's d V, give the moment exactly in 2-D (s . Omega = 0) and, by the sphere's symmetry on
+    the lattice, in 3-D."""
+    sim = Simulation(load_case(turning_body_case(dim), []))
+    sim.step()
+    coupling = sim.couplings[-1]
+    s = sim.fluid.coupling_state()
+    mu = s.mu[coupling.rows[coupling.skin]]
+    np.testing.assert_allclose(mu, 5.0, rtol=1e-12)  # rho nu = 1000 * 5e-3
+    force, moment = coupling.turning_stress(mu)
+    volume = math.pi * 0.02**2 if dim == 2 else 4.0 / 3.0 * math.pi * 0.02**3
+    expected = -2.0 * 5.0 * volume * 2.0
+    assert np.linalg.norm(force) < 1e-3 * abs(expected) / 0.02
+    assert moment[2] == pytest.approx(expected, rel=1e-9)
+    assert np.abs(moment[:2]).max() < 1e-3 * abs(expected)
+
+
 @pytest.mark.parametrize("change, message", [
     ({"shape": "sphere", "max": [0.55, 0.25]}, "a sphere's box needs equal extents"),
     ({"density": None}, "needs density or mass"),

@@ -235,8 +235,8 @@ def _k_inlet(pos, fluid, body, code, axis, sign, move, face, released, count):
             cuda.atomic.add(count, 0, 1)
 
 
-def _k_take_rows(rows, acc, mass, pos, vel, out):
-    """out[k] = (acc, mass, pos, vel) of particle rows[k]: what a coupling reads of its boundary particles."""
+def _k_take_rows(rows, acc, mass, pos, vel, mu, out):
+    """out[k] = (acc, mass, pos, vel, mu) of particle rows[k]: what a coupling reads of its boundary particles."""
     for k in range(cuda.grid(1), rows.shape[0], cuda.gridsize(1)):
         i = rows[k]
         for d in range(3):
@@ -244,6 +244,7 @@ def _k_take_rows(rows, acc, mass, pos, vel, out):
             out[k, 4 + d] = pos[i, d]
             out[k, 7 + d] = vel[i, d]
         out[k, 3] = mass[i]
+        out[k, 10] = mu[i]
 
 
 def _k_put_rows(rows, buf, pos, vel):
@@ -413,7 +414,7 @@ class DeviceFluid:
         self.n_movers = len(pids)
         self._row_of_pid = cuda.device_array(max(n_pid, 1), dtype=np.int64)
         self._rows = cuda.device_array(self.n_movers, dtype=np.int64)
-        self._row_buf = cuda.device_array((self.n_movers, 10), dtype=np.float64)
+        self._row_buf = cuda.device_array((self.n_movers, 11), dtype=np.float64)
 
     def locate_movers(self) -> None:
         """The movers' rows in the sorted order, on the device (after each sort)."""
@@ -422,17 +423,19 @@ class DeviceFluid:
             _launch("rows_of", self.n_movers, self.mover_pids, self._row_of_pid, self._rows)
 
     def take_rows(self, compact: Particles) -> None:
-        """acc, mass, pos and vel of the movers (in :meth:`set_movers`' order) into the host ``compact`` state."""
+        """acc, mass, pos, vel and mu of the movers (in :meth:`set_movers`' order) into the host ``compact``
+        state."""
         if self.n_movers == 0:
             return
         _launch("take_rows", self.n_movers, self._rows, self.a["acc"], self.a["mass"], self.a["pos"], self.a["vel"],
-                self._row_buf)
+                self.a["mu"], self._row_buf)
         buf = self._row_buf.copy_to_host()
         self.copied += buf.nbytes
         compact.acc[:] = buf[:, 0:3]
         compact.mass[:] = buf[:, 3]
         compact.pos[:] = buf[:, 4:7]
         compact.vel[:] = buf[:, 7:10]
+        compact.mu[:] = buf[:, 10]
 
     def put_rows(self, compact: Particles) -> None:
         """pos and vel of the movers from the host ``compact`` state onto the device."""
@@ -538,7 +541,7 @@ def kernel_args(fluid) -> dict[str, tuple]:
         "row_of_pid": (a["pid"], index),
         "rows_of": (index, index, index),
         "inlet": (a["pos"], a["fluid"], a["body"], -3, 0, 1.0, 0.1, 0.5, 2, index[:1]),
-        "take_rows": (index, a["acc"], a["mass"], a["pos"], a["vel"], np.zeros((2, 10))),
+        "take_rows": (index, a["acc"], a["mass"], a["pos"], a["vel"], a["mu"], np.zeros((2, 11))),
         "put_rows": (index, np.zeros((2, 6)), a["pos"], a["vel"]),
         "viscosity": (a["gdot"], a["fluid"], a["phase"], fluid._law, fluid._law_prm, fluid._rho0, a["mu"],
                       np.zeros(2)),

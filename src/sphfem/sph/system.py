@@ -490,8 +490,8 @@ class FluidSystem:
     def coupling_state(self) -> Particles:
         """The particles as the couplings see them (:attr:`state` on the CPU). On the GPU backend, while the
         device holds the newest state, a compact host copy of the couplings' boundary particles only
-        (acceleration, mass, position, velocity; taken once a step), their rows located in it; hand it back with
-        :meth:`coupling_done` after moving them."""
+        (acceleration, mass, position, velocity, viscosity; taken once a step), their rows located in it; hand it
+        back with :meth:`coupling_done` after moving them."""
         gpu = self._gpu
         if gpu is None or gpu.n_movers == 0 or not gpu.device_current:
             s = self.state

@@ -128,7 +128,10 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     ``face`` (N,) and ``faces`` (n_faces, 4): the plane each boundary particle stands behind (a tank face, or a
     plane of its own; -1: none), for the no-slip velocity extrapolation of the laminar viscous term (Morris et al.
     1997). ``mu`` (N,) Pa s: each fluid
-    particle's dynamic viscosity (laminar); ``gdot`` (N,) 1/s receives its shear rate sqrt(2 D:D), from the SPH
+    particle's dynamic viscosity (laminar; a boundary particle's entry receives the Shepard mean sum_j V_j W_ij mu_j /
+    sum_j V_j W_ij over its fluid neighbours, 0 where none: the viscosity of the fluid wetting it, which
+    :mod:`sphfem.coupling.rigid` reads; no pair reads a boundary particle's entry); ``gdot`` (N,) 1/s receives its
+    shear rate sqrt(2 D:D), from the SPH
     velocity gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
     ``phase`` (N,) and ``rho0`` (n_phases,) kg/m^3: each particle's phase and the phases' rest densities.
     ``surf`` (N,) uint8 receives each fluid particle's free-surface class and, with ``prm.shifting``, ``shift``
@@ -155,9 +158,12 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     ki = phase[i]
     hyd = rho0[ki] * inv_c2
     cx, cy, cz = cell_of(xi, yi, zi, g)
+    laminar = prm.viscosity != ARTIFICIAL
     if fi == 0 and not near_wet(cx, cy, cz, wet, g):  # a dry wall particle: what the walk would give
         drho[i] = 0.0
         gdot[i] = 0.0
+        if laminar:
+            mu[i] = 0.0
         acc[i, 0] = 0.0
         acc[i, 1] = 0.0
         acc[i, 2] = 0.0
@@ -177,6 +183,8 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     l21 = 0.0
     l22 = 0.0
     mui = mu[i]
+    wall_w = 0.0  # a boundary particle's sum_j V_j W_ij over fluid neighbours, and of V_j W_ij mu_j
+    wall_mu = 0.0
     sgx = 0.0
     sgy = 0.0
     sgz = 0.0
@@ -249,7 +257,11 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
             if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
                 mu_ij = h * vdotr / (r2 + eta2)
                 coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
-            if prm.viscosity != ARTIFICIAL:
+            if laminar:
+                if fi == 0:
+                    wv = vj * kernel_w(kid, r, h, dim)
+                    wall_w += wv
+                    wall_mu += wv * mu[j]
                 # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
                 # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
                 k = face[j] if fj == 0 else face[i]
@@ -292,6 +304,8 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
             ay -= s * dy
             az -= s * dz
     drho[i] = rhoi * cont + (diff_coef if fi == 1 else wall_coef) * diff
+    if fi == 0 and laminar:  # the viscosity of the fluid that wets it (0: dry), for a turning body's full stress
+        mu[i] = wall_mu / wall_w if wall_w > 0.0 else 0.0
     if fi == 1:
         cls = INTERIOR
         if divr < prm.fs_div:
