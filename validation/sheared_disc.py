@@ -18,34 +18,19 @@ import argparse
 
 import numpy as np
 from common import save_run
+from spinning_disc import NU, A, oil_box
 
 from sphfem.case import load_case
 from sphfem.simulation import Simulation
 
-A, H, U, NU, END = 0.01, 0.1, 0.1, 5e-3, 2.0
+H, U, END = 0.1, 0.1, 2.0
 
 
 def case_text(dx: float) -> str:
     lo, hi = H / 2 - A, H / 2 + A
+    tank = f"\nlid_velocity = [{U}, 0.0]\nperiodic = [true, false]"
     return f"""title = "free disc in a plane Couette flow (Jeffery's rotation)"
-dim = 2
-[particles]
-dx = {dx}
-[tank]
-size = [{H}, {H}]
-lid = true
-lid_velocity = [{U}, 0.0]
-periodic = [true, false]
-[[fluid]]
-min = [0.0, 0.0]
-max = [{H}, {H}]
-[physics]
-gravity = [0.0, 0.0]
-viscosity = "laminar"
-nu = {NU}
-rho0 = 1000.0
-c0 = 2.0
-[[body]]
+{oil_box(dx, H, tank)}[[body]]
 name = "disc"
 shape = "sphere"
 min = [{lo}, {lo}]

@@ -39,25 +39,30 @@ def couette_torque(radius: float, a: float = A, mu: float = RHO * NU, omega: flo
     return 4.0 * math.pi * mu * omega * a * a * radius * radius / (radius * radius - a * a)
 
 
-def case_text(dx: float) -> str:
-    lo, hi = L / 2 - A, L / 2 + A
-    return f"""title = "disc spinning in a closed square tank (circular Couette bounds)"
-dim = 2
+def oil_box(dx: float, size: float, tank_extra: str = "") -> str:
+    """The case keys of a closed 2-D box of oil without gravity (shared with ``sheared_disc.py``)."""
+    return f"""dim = 2
 [particles]
 dx = {dx}
 [tank]
-size = [{L}, {L}]
-lid = true
+size = [{size}, {size}]
+lid = true{tank_extra}
 [[fluid]]
 min = [0.0, 0.0]
-max = [{L}, {L}]
+max = [{size}, {size}]
 [physics]
 gravity = [0.0, 0.0]
 viscosity = "laminar"
 nu = {NU}
 rho0 = {RHO}
 c0 = 2.0
-[[body]]
+"""
+
+
+def case_text(dx: float) -> str:
+    lo, hi = L / 2 - A, L / 2 + A
+    return f"""title = "disc spinning in a closed square tank (circular Couette bounds)"
+{oil_box(dx, L)}[[body]]
 name = "disc"
 shape = "sphere"
 min = [{lo}, {lo}]
