@@ -383,6 +383,7 @@ class FluidSystem:
             shifting=self.shifting, w_dx=float(kernel_w(KERNELS[ph.kernel], d.dx, d.h, d.dim)),
             fs_div=fs_div, spray_div=SPRAY_DIV * d.dim, riemann=self.scheme == "riemann",
             wall_delta=ph.wall_diffusion,
+            wetting=ph.viscosity != "artificial" and bool(case.body),  # rigid bodies' full viscous stress
         )
         self._surf = np.zeros(self.state.n, np.uint8)
         self._vcon = np.zeros((self.state.n, 3))  # the continuity equation's velocities (scratch of _rates)

@@ -105,6 +105,7 @@ class PairParams(NamedTuple):
     spray_div: float = 0.0  # div r below which it is spray
     riemann: bool = False  # the Riemann-solver scheme instead of delta-SPH and Monaghan's artificial viscosity
     wall_delta: float = 0.0  # density diffusion of the dynamic boundary particles towards the fluid (0: off)
+    wetting: bool = False  # give boundary particles the viscosity of the fluid wetting them (turning bodies, laminar)
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -127,12 +128,11 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     (v^{n+1/2} + dt/2 a^n for fluid particles: :mod:`sphfem.sph.integrator`).
     ``face`` (N,) and ``faces`` (n_faces, 4): the plane each boundary particle stands behind (a tank face, or a
     plane of its own; -1: none), for the no-slip velocity extrapolation of the laminar viscous term (Morris et al.
-    1997). ``mu`` (N,) Pa s: each fluid
-    particle's dynamic viscosity (laminar; a boundary particle's entry receives the Shepard mean sum_j V_j W_ij mu_j /
-    sum_j V_j W_ij over its fluid neighbours, 0 where none: the viscosity of the fluid wetting it, which
-    :mod:`sphfem.coupling.rigid` reads; no pair reads a boundary particle's entry); ``gdot`` (N,) 1/s receives its
-    shear rate sqrt(2 D:D), from the SPH
-    velocity gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
+    1997). ``mu`` (N,) Pa s: each fluid particle's dynamic viscosity (laminar; with ``prm.wetting`` a boundary
+    particle's entry receives the Shepard mean sum_j V_j W_ij mu_j / sum_j V_j W_ij over its fluid neighbours, 0
+    where none: the viscosity of the fluid wetting it, which :mod:`sphfem.coupling.rigid` reads; no pair reads a
+    boundary particle's entry); ``gdot`` (N,) 1/s receives its shear rate sqrt(2 D:D), from the SPH velocity
+    gradient grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij, for the rheology of the next step.
     ``phase`` (N,) and ``rho0`` (n_phases,) kg/m^3: each particle's phase and the phases' rest densities.
     ``surf`` (N,) uint8 receives each fluid particle's free-surface class and, with ``prm.shifting``, ``shift``
     (N, 3) 1/m its shifting gradient g_i; ``surf_last`` holds the classes of the last pass (read only, so that the
@@ -159,10 +159,11 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     hyd = rho0[ki] * inv_c2
     cx, cy, cz = cell_of(xi, yi, zi, g)
     laminar = prm.viscosity != ARTIFICIAL
+    wetting = prm.wetting and fi == 0
     if fi == 0 and not near_wet(cx, cy, cz, wet, g):  # a dry wall particle: what the walk would give
         drho[i] = 0.0
         gdot[i] = 0.0
-        if laminar:
+        if wetting:
             mu[i] = 0.0
         acc[i, 0] = 0.0
         acc[i, 1] = 0.0
@@ -258,7 +259,7 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
                 mu_ij = h * vdotr / (r2 + eta2)
                 coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
             if laminar:
-                if fi == 0:
+                if wetting:
                     wv = vj * kernel_w(kid, r, h, dim)
                     wall_w += wv
                     wall_mu += wv * mu[j]
@@ -304,7 +305,7 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
             ay -= s * dy
             az -= s * dz
     drho[i] = rhoi * cont + (diff_coef if fi == 1 else wall_coef) * diff
-    if fi == 0 and laminar:  # the viscosity of the fluid that wets it (0: dry), for a turning body's full stress
+    if wetting:  # the viscosity of the fluid that wets it (0: dry), for a turning body's full stress
         mu[i] = wall_mu / wall_w if wall_w > 0.0 else 0.0
     if fi == 1:
         cls = INTERIOR
