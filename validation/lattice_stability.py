@@ -8,8 +8,8 @@ motions. Without a velocity-dependent force (the artificial viscosity is set to 
 approaching pairs and has no derivative at rest) the growth comes from two parts of v' = A_x x + A_rho rho with
 rho = D_v x: A_x, the pressure term's geometric stiffness (p_i + p_j times the kernel's Hessian), and A_rho D_v,
 the density's response (the acoustic stiffness); the script reports their shares of the fastest mode (its
-Rayleigh quotients). Particle shifting acts in the drift, not in the pass: it is off here. Writes
-validation/results/lattice_stability_<scheme>_<h/dx>.json.
+Rayleigh quotients; exact without density diffusion, whose block the split leaves out). Particle shifting acts
+in the drift, not in the pass: it is off here. Writes validation/results/lattice_stability_<scheme>_<h/dx>.json.
 
     python validation/lattice_stability.py [--size 0.12] [--h-over-dx 1.732] [--scheme riemann|delta_sph]
                                           [--no-diffusion]     # ~1 minute at the defaults (216 fluid particles)

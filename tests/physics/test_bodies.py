@@ -233,6 +233,11 @@ def test_turning_body_takes_the_full_viscous_stress(dim):
     assert np.linalg.norm(force) < 1e-3 * abs(expected) / 0.02
     assert moment[2] == pytest.approx(expected, rel=1e-9)
     assert np.abs(moment[:2]).max() < 1e-3 * abs(expected)
+    # the body's fluid moment is the pair terms' plus that one
+    coupling.forces_to_nodes(s)
+    body, r = coupling.body, coupling.rows
+    pairs = np.cross(s.pos[r] - body.c, s.mass[r, None] * s.acc[r]).sum(axis=0)
+    assert body.t_fluid[2] == pytest.approx(pairs[2] + expected, rel=1e-9)
 
 
 @pytest.mark.parametrize("change, message", [
