@@ -32,12 +32,13 @@ from sphfem.sph.eos import pressures
 DX = 0.02
 
 
-def case_text(size: float, h_over_dx: float, scheme: str, diffusion: bool, settle: float) -> str:
+def case_text(size: float, h_over_dx: float, scheme: str, diffusion: bool, settle: float, lattice: str = "cubic") -> str:
     return f"""title = "closed box at rest (linear stability)"
 dim = 3
 [particles]
 dx = {DX}
 h_over_dx = {h_over_dx}
+lattice = "{lattice}"
 [tank]
 size = [{size}, {size}, {size}]
 lid = true
@@ -108,9 +109,10 @@ def main() -> None:
     ap.add_argument("--scheme", choices=("riemann", "delta_sph"), default="riemann")
     ap.add_argument("--no-diffusion", action="store_true", help="delta_sph without its density diffusion")
     ap.add_argument("--settle", type=float, default=0.5, help="seconds of damped settling before linearising")
+    ap.add_argument("--lattice", choices=("cubic", "bcc"), default="cubic", help="the fluid's starting lattice")
     args = ap.parse_args()
-    sim = Simulation(load_case(case_text(args.size, args.h_over_dx, args.scheme, not args.no_diffusion, args.settle),
-                               []), tempfile.mkdtemp())
+    sim = Simulation(load_case(case_text(args.size, args.h_over_dx, args.scheme, not args.no_diffusion, args.settle,
+                                         args.lattice), []), tempfile.mkdtemp())
     last = [0.0]
 
     def damp(s):
@@ -129,8 +131,9 @@ def main() -> None:
     mu, vec = np.linalg.eig(a_x + acoustic)
     top = vec[:, np.argmax(mu.real)].real
     top /= np.linalg.norm(top)
-    name = f"lattice_stability_{args.scheme}{'_nodiff' if args.no_diffusion else ''}_{args.h_over_dx:.3f}"
-    result = {"size": args.size, "dx": DX, "h_over_dx": args.h_over_dx, "scheme": args.scheme,
+    name = (f"lattice_stability_{args.scheme}{'_nodiff' if args.no_diffusion else ''}_{args.h_over_dx:.3f}"
+            + ("" if args.lattice == "cubic" else f"_{args.lattice}"))
+    result = {"size": args.size, "dx": DX, "h_over_dx": args.h_over_dx, "lattice": args.lattice, "scheme": args.scheme,
               "density_diffusion": not args.no_diffusion, "fluid_particles": n,
               "fastest_growth_rates": [float(g) for g in growth[:6]],
               "fastest_mode_geometric": float(top @ a_x @ top), "fastest_mode_acoustic": float(top @ acoustic @ top),

@@ -42,6 +42,13 @@ class Particles(Section):
         "offset every second wall layer by half a spacing (Crespo et al. 2007); default on in 2-D, off in 3-D, "
         "where staggered layers leave uneven edges and corners that keep a tank at rest moving",
     )
+    lattice: Literal["cubic", "bcc"] | None = _f(
+        None,
+        "the fluid's starting lattice: 'cubic' (spacing dx) or, in 3-D, 'bcc' (body-centred cubes of edge about "
+        "2^(1/3) dx, each particle holding dx^3): under the hydrostatic pressure the simple cubic lattice is not a "
+        "stable state of the pressure force in 3-D and a tank at rest leaves it, the body-centred one is "
+        "(docs/method.md); default 'cubic'",
+    )
     jitter: float = _f(0.0, "random displacement of each initial fluid particle along each axis, uniform in "
                        "[-jitter, jitter] dx (members of an ensemble: `sphfem sweep --ensemble`)", "", ge=0.0, le=0.25)
     seed: int = _f(0, "seed of the jitter", "", ge=0)
@@ -462,6 +469,9 @@ class Case(Section):
         d = self.dim
         if not self.fluid and not self.solid and not self.body:
             raise ValueError("the case has neither [[fluid]] nor [[solid]] nor [[body]]: nothing to simulate")
+        if self.particles is not None and self.particles.lattice == "bcc" and d != 3:
+            raise ValueError(f"particles.lattice = 'bcc': only in a 3-D case (dim = {d}; in 2-D the square lattice "
+                             "is stable at the default h/dx = 2)")
         for section in ("particles", "tank"):
             if (self.fluid or self.body) and getattr(self, section) is None:
                 raise ValueError(f"{section}: missing section (needed with [[fluid]] and [[body]])")
@@ -599,6 +609,12 @@ class Case(Section):
         if self.particles is not None and self.particles.stagger is not None:
             return self.particles.stagger
         return self.dim == 2
+
+    @property
+    def lattice(self) -> str:
+        if self.particles is not None and self.particles.lattice is not None:
+            return self.particles.lattice
+        return "cubic"
 
     @property
     def up(self) -> np.ndarray:

@@ -5,6 +5,11 @@ All functions return positions with ``dim`` columns (m). Fluid sits on the latti
 box's lower corner; wall layer k lies (k + 1/2) dx outside the wall face, so the first fluid and first wall
 particles are dx apart and the wall face is half-way between them (as in DualSPHysics). With ``stagger``,
 odd layers are shifted by half a spacing along the face (Crespo, Gómez-Gesteira & Dalrymple 2007).
+
+A 3-D fluid box may instead start on a body-centred cubic lattice (``lattice = "bcc"``): cubes of edge
+a = 2^(1/3) dx (stretched per axis to fill the box with whole cubes), a particle at each corner and one at the
+centre, so that each particle holds about dx^3. Under pressure the simple cubic lattice is not a stable state of
+the SPH pressure force, the body-centred one is (at the default h/dx = sqrt 3; docs/method.md).
 """
 
 from __future__ import annotations
@@ -32,9 +37,40 @@ def box_cells(lo, hi, dx: float) -> np.ndarray:
     return np.maximum(1, np.round((np.asarray(hi, float) - np.asarray(lo, float)) / dx)).astype(np.int64)
 
 
-def fluid_box(lo, hi, dx: float) -> np.ndarray:
-    """Lattice of spacing dx filling [lo, hi] (count per axis rounded to the nearest integer: :func:`box_cells`)."""
-    return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
+BCC_EDGE = 2.0 ** (1.0 / 3.0)  # the body-centred cube's edge / dx: two particles per cube hold dx^3 each
+LATTICES = ("cubic", "bcc")
+
+
+def bcc_edges(lo, hi, dx: float) -> np.ndarray:
+    """Edges (dim,) of the body-centred cubes that fill the box of :func:`box_cells` with a whole number of
+    cubes per axis, each the nearest to BCC_EDGE dx."""
+    length = box_cells(lo, hi, dx) * dx
+    return length / np.maximum(1, np.round(length / (BCC_EDGE * dx)))
+
+
+def fluid_box(lo, hi, dx: float, lattice: str = "cubic") -> np.ndarray:
+    """Lattice filling [lo, hi] (the box of :func:`box_cells`: the count of dx per axis rounded to the nearest
+    integer): simple cubic of spacing dx, or (``"bcc"``) body-centred cubic with the edges of :func:`bcc_edges`,
+    the corners a quarter of an edge in from the box's faces and the centres three quarters."""
+    if lattice == "cubic":
+        return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
+    edge = bcc_edges(lo, hi, dx)
+    cubes = np.round((box_cells(lo, hi, dx) * dx) / edge).astype(np.int64)
+    return np.concatenate([grid_points(*[a + e * (np.arange(n) + f) for a, e, n in zip(lo, edge, cubes)])
+                           for f in (0.25, 0.75)])
+
+
+def particle_volume(lo, hi, dx: float, lattice: str = "cubic") -> float:
+    """Volume (m^dim) each particle of :func:`fluid_box` holds: dx^dim, or half a body-centred cube."""
+    if lattice == "cubic":
+        return dx ** len(lo)
+    return float(np.prod(bcc_edges(lo, hi, dx))) / 2.0
+
+
+def layer_half(dx: float, lattice: str = "cubic") -> float:
+    """Half the spacing of :func:`fluid_box`'s layers along an axis (m): how far its outer particles lie
+    inside the box's faces, dx/2 or a quarter of a body-centred cube's edge."""
+    return 0.5 * dx if lattice == "cubic" else 0.25 * BCC_EDGE * dx
 
 
 def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
@@ -151,4 +187,4 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["box_cells", "fluid_box", "tank_walls", "tank_faces", "hydrostatic_pressure"]
+__all__ = ["BCC_EDGE", "LATTICES", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure"]

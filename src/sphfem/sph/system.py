@@ -16,7 +16,8 @@ from scipy.spatial import cKDTree
 
 from ..case.schema import Case
 from ..errors import Unstable
-from ..geometry.lattice import LID_FACE, box_cells, fluid_box, hydrostatic_pressure, tank_faces, tank_walls
+from ..geometry.lattice import (LID_FACE, box_cells, fluid_box, hydrostatic_pressure, layer_half, particle_volume, tank_faces,
+                                tank_walls)
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
@@ -81,16 +82,17 @@ def first_dt(case: Case) -> float:
     return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
 
 
-def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float = 0.5) -> np.ndarray:
+def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float = 0.5, half: float | None = None) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
-    :func:`fluid_box`), below its ``level``, within its ``depth`` above the terrain's layer base (``gap``,
+    :func:`fluid_box`), below its ``level`` by at least ``half`` (half the lattice's layer spacing, default dx/2:
+    :func:`sphfem.geometry.lattice.layer_half`), within its ``depth`` above the terrain's layer base (``gap``,
     :func:`sphfem.geometry.terrain.layer_base`); solids are not cut here."""
     inside = np.ones(pts.shape[0], dtype=bool)
     for a, (lo, n) in enumerate(zip(b.min, box_cells(b.min, b.max, dx))):
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
         inside &= (cell >= 0) & (cell < n)
     if b.level is not None:  # below a surface level in the world: the height against gravity
-        inside &= pts @ up <= b.level - 0.5 * dx + 1e-9 * dx
+        inside &= pts @ up <= b.level - (0.5 * dx if half is None else half) + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
         inside &= depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx, gap) - 1e-9 * dx
     return inside
@@ -135,12 +137,12 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     parts = []
     for b in case.fluid:
         lo = np.asarray(b.min, float)
-        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx)
+        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, case.lattice)
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
         for other in case.fluid:
-            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP)]
+            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, layer_half(dx, case.lattice))]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
     if len(air) and fluid_tree.n:
@@ -232,13 +234,15 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
     up = case.up
-    fluid_parts, fluid_body, fluid_phase = [], [], []
+    fluid_parts, fluid_body, fluid_phase, fluid_volume = [], [], [], []
     cut_trees = [(depth, cKDTree(body_pts) if len(body_pts) else None) for depth, body_pts in cuts]
     gap = PACKED_GAP if case.particles.relax else 0.5  # dx off curved solids and terrain (clear_of_solids)
     for k, b in enumerate(case.fluid):
-        pts = fluid_box(b.min, b.max, dx)
-        pts = pts[in_block(b, pts, terrain, up, dx, gap) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
+        pts = fluid_box(b.min, b.max, dx, case.lattice)
+        pts = pts[in_block(b, pts, terrain, up, dx, gap, layer_half(dx, case.lattice))
+                  & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
+        fluid_volume.append(np.full(pts.shape[0], particle_volume(b.min, b.max, dx, case.lattice)))
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
     xf = np.concatenate(fluid_parts)
@@ -314,7 +318,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         rho=rho,
         drho=np.zeros(n),
         p=np.zeros(n),
-        mass=rho0[phase] * dx**dim,
+        mass=rho0[phase] * np.concatenate([*fluid_volume, np.full(n_b, dx**dim)]),
         fluid=fluid,
         body=np.concatenate(fluid_body + bound_body),
         pid=np.arange(n, dtype=np.int64),

@@ -1,0 +1,81 @@
+"""Which starting lattices the SPH pressure force holds under pressure (particles.lattice; docs/method.md).
+
+Under a uniform pressure p the symmetric pressure force on particle i is -2 m^2 p / rho^2 sum_j grad W(x_i - x_j):
+the force of a pair potential proportional to W. A small displacement u_i = U exp(i k.x_i) of a lattice then
+meets the stiffness D(k) U, with D(k) = sum_j (1 - cos k.r_j) Hess W(r_j) over the lattice vectors r_j (the
+geometric stiffness; the density's response adds a term along k only, so a negative eigenvalue across k is a
+motion nothing holds back). The lattice is stable when D(k) has no negative eigenvalue at any k.
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from sphfem.geometry.lattice import BCC_EDGE, fluid_box, particle_volume
+from sphfem.sph.kernels import WENDLAND_C2, kernel_f
+
+
+def hessians(vectors: np.ndarray, h: float, dim: int) -> np.ndarray:
+    """Hess W at each lattice vector (n, dim, dim): F I + F'(r) r r^T / r, F = (dW/dr) / r (the kernel's own
+    kernel_f, F' by central differences)."""
+    out = np.zeros((len(vectors), dim, dim))
+    for k, v in enumerate(vectors):
+        r = float(np.linalg.norm(v))
+        e = 1e-6 * h
+        f = kernel_f(WENDLAND_C2, r, h, dim)
+        df = (kernel_f(WENDLAND_C2, r + e, h, dim) - kernel_f(WENDLAND_C2, r - e, h, dim)) / (2 * e)
+        out[k] = f * np.eye(dim) + df * np.outer(v, v) / r
+    return out
+
+
+def lowest_stiffness(cell: np.ndarray, basis: np.ndarray, h: float, nk: int = 12) -> float:
+    """The lowest eigenvalue of D(k) over a grid of k across the cell's reciprocal cell, over the largest one
+    (cell: the lattice's cubic cell edges as rows; basis: the points in a cell, in its units)."""
+    dim = len(cell)
+    n = int(np.ceil(2 * h / cell.diagonal().min())) + 1
+    pts = np.array([(np.array(c) + b) @ cell for c in itertools.product(range(-n, n + 1), repeat=dim) for b in basis])
+    pts = pts[(np.linalg.norm(pts, axis=1) > 1e-12) & (np.linalg.norm(pts, axis=1) < 2 * h)]
+    hess = hessians(pts, h, dim)
+    recip = 2 * np.pi * np.linalg.inv(cell).T
+    low, high = np.inf, 0.0
+    for frac in itertools.product(np.arange(nk) / nk, repeat=dim):
+        if not any(frac):
+            continue
+        k = recip @ np.array(frac)
+        ev = np.linalg.eigvalsh(np.einsum("j,jab->ab", 1.0 - np.cos(pts @ k), hess))
+        low, high = min(low, ev[0]), max(high, ev[-1])
+    return low / high
+
+
+CUBIC_3D = (np.eye(3), np.zeros((1, 3)))
+BCC = (BCC_EDGE * np.eye(3), np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]]))
+
+
+def test_the_simple_cubic_lattice_is_unstable_under_pressure_and_the_body_centred_one_is_not():
+    h = 3.0**0.5  # the 3-D default h/dx, dx = 1
+    assert lowest_stiffness(*CUBIC_3D, h) < -0.005  # -0.0098 of the largest: shear-like modes nothing holds
+    assert lowest_stiffness(*BCC, h) > 0.0
+
+
+def test_the_square_lattice_is_stable_at_the_2d_default():
+    assert lowest_stiffness(np.eye(2), np.zeros((1, 2)), 2.0, nk=24) > 0.0
+    assert lowest_stiffness(np.eye(2), np.zeros((1, 2)), 3.0**0.5, nk=24) < -0.005  # -0.012: why 2-D takes h/dx = 2
+
+
+@pytest.mark.parametrize("size", [(0.2, 0.2, 0.2), (0.8, 0.6, 0.12), (0.11, 0.37, 0.05)])
+def test_bcc_box_fills_the_box_with_whole_cubes(size):
+    dx = 0.02
+    pts = fluid_box([0.0, 0.0, 0.0], size, dx, "bcc")
+    cells = np.maximum(1, np.round(np.asarray(size) / dx))
+    box = cells * dx
+    cubes = np.round(box / (BCC_EDGE * dx))
+    edge = box / cubes
+    assert len(pts) == 2 * int(np.prod(cubes))
+    np.testing.assert_allclose(pts.min(axis=0), edge / 4, rtol=1e-12)
+    np.testing.assert_allclose(pts.max(axis=0), box - edge / 4, rtol=1e-12)
+    assert particle_volume([0.0, 0.0, 0.0], size, dx, "bcc") * len(pts) == pytest.approx(np.prod(box), rel=1e-12)
+    # the nearest neighbours: half the cube's diagonal away (or an edge, along an axis that holds two cubes)
+    d = np.linalg.norm(pts[:, None] - pts[None], axis=2)
+    np.fill_diagonal(d, np.inf)
+    assert d.min() == pytest.approx(min(0.5 * np.linalg.norm(edge), *edge[cubes > 1]), rel=1e-12)
