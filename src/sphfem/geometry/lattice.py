@@ -187,4 +187,5 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["BCC_EDGE", "LATTICES", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure"]
+__all__ = ["BCC_EDGE", "LATTICES", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls",
+           "tank_faces", "hydrostatic_pressure"]

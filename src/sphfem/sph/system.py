@@ -16,8 +16,7 @@ from scipy.spatial import cKDTree
 
 from ..case.schema import Case
 from ..errors import Unstable
-from ..geometry.lattice import (LID_FACE, box_cells, fluid_box, hydrostatic_pressure, layer_half, particle_volume, tank_faces,
-                                tank_walls)
+from ..geometry.lattice import LID_FACE, box_cells, fluid_box, hydrostatic_pressure, layer_half, particle_volume, tank_faces, tank_walls
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
