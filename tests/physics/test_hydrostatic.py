@@ -59,6 +59,27 @@ def test_hydrostatic_3d(run_case, tmp_path):
     assert summary["removed_particles"] == 0
 
 
+def test_hydrostatic_3d_on_the_body_centred_lattice(run_case):
+    """particles.lattice = 'bcc' through the real case path: a small tank (0.12 m of water, 0.12 m square; 5 x 5 x
+    5 cubes of edge 0.024 m, 250 particles) holds rho0 V to round-off and stays hydrostatic over 0.3 s. The
+    largest speed reads 3.6 % of sqrt(gH) at 0.3 s (the cubic lattice 1.3 %): in a tank this small every particle
+    is within 2.5 cubes of a wall, where the body-centred lattice meets the walls' cubic layers (docs/method.md:
+    the option helps the bulk of larger tanks, not the fluid beside walls)."""
+    depth = 0.12
+    summary, _, sim = run_case("hydrostatic_3d.toml", "output.vtk=false", "particles.lattice=bcc", "time.end=0.3",
+                               "tank.size=[0.12, 0.12, 0.2]", f"fluid.0.max=[0.12, 0.12, {depth}]",
+                               "probe.0.position=[0.06, 0.06, 0.01]")
+    assert summary["status"] == "completed"
+    s = sim.state
+    fl = s.fluid == 1
+    assert fl.sum() == 250
+    assert s.mass[fl].sum() == pytest.approx(RHO * 0.12 * 0.12 * depth, rel=1e-12)
+    z = s.pos[fl, 2]
+    deep = z < 0.5 * depth
+    assert s.p[fl][deep].mean() == pytest.approx(RHO * G * (depth - z[deep]).mean(), rel=0.05)
+    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.05 * np.sqrt(G * depth)
+
+
 def test_hydrostatic_2d_mirror_walls(run_case):
     """The same tank with wall_pressure = 'mirror': hydrostatic within 3 %, at rest, the fluid dx/2 from the walls
     (measured: +0.8 % at the floor, +1.2 % at half depth, max speed 0.1 % of sqrt(gH), 0.48 dx)."""

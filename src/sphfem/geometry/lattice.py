@@ -38,7 +38,6 @@ def box_cells(lo, hi, dx: float) -> np.ndarray:
 
 
 BCC_EDGE = 2.0 ** (1.0 / 3.0)  # the body-centred cube's edge / dx: two particles per cube hold dx^3 each
-LATTICES = ("cubic", "bcc")
 
 
 def bcc_edges(lo, hi, dx: float) -> np.ndarray:
@@ -187,5 +186,5 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["BCC_EDGE", "LATTICES", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls",
+__all__ = ["BCC_EDGE", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls",
            "tank_faces", "hydrostatic_pressure"]
