@@ -62,7 +62,7 @@ def test_hydrostatic_3d(run_case, tmp_path):
 def test_hydrostatic_3d_on_the_body_centred_lattice(run_case):
     """particles.lattice = 'bcc' through the real case path: a small tank (0.12 m of water, 0.12 m square; 5 x 5 x
     5 cubes of edge 0.024 m, 250 particles) holds rho0 V to round-off and stays hydrostatic over 0.3 s. The
-    largest speed reads 3.6 % of sqrt(gH) at 0.3 s (the cubic lattice 1.3 %): in a tank this small every particle
+    largest speed reads 3.6 % of sqrt(gH) at 0.3 s (the cubic lattice 0.9-1.7 % at 0.2-0.4 s): in a tank this small every particle
     is within 2.5 cubes of a wall, where the body-centred lattice meets the walls' cubic layers (docs/method.md:
     the option helps the bulk of larger tanks, not the fluid beside walls)."""
     depth = 0.12
