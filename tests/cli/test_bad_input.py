@@ -54,6 +54,8 @@ BAD = {
     "wrong vector length": (GOOD.replace("size = [1.0, 0.5]", "size = [1.0, 0.5, 1.0]"), "tank.size = [1.0, 0.5, 1.0]"),
     "bad kernel name": (GOOD + "\n[physics]\nkernel = \"gauss\"\n", "physics.kernel = 'gauss'"),
     "bad dim": (GOOD.replace("dim = 2", "dim = 4"), "dim = 4"),
+    "force probe with two targets": (GOOD.replace('obstacle = "block"', 'obstacle = "block"\nsolid = ""'),
+                                     "probe[0]: 'force' takes one of obstacle, solid or body, not obstacle and solid"),
     "bcc lattice in 2-D": (GOOD.replace("dx = 0.01", 'dx = 0.01\nlattice = "bcc"'), "particles.lattice = 'bcc': only in a 3-D case"),
     "probe on unknown obstacle": (GOOD.replace('obstacle = "block"', 'obstacle = "wall"'),
                                   "probe[0]: 'force' needs obstacle = one of ['block']"),

@@ -60,11 +60,10 @@ def test_hydrostatic_3d(run_case, tmp_path):
 
 
 def test_hydrostatic_3d_on_the_body_centred_lattice(run_case):
-    """particles.lattice = 'bcc' through the real case path: a small tank (0.12 m of water, 0.12 m square; 5 x 5 x
-    5 cubes of edge 0.024 m, 250 particles) holds rho0 V to round-off and stays hydrostatic over 0.3 s. The
-    largest speed reads 3.6 % of sqrt(gH) at 0.3 s (the cubic lattice 0.9-1.7 % at 0.2-0.4 s): in a tank this small every particle
-    is within 2.5 cubes of a wall, where the body-centred lattice meets the walls' cubic layers (docs/method.md:
-    the option helps the bulk of larger tanks, not the fluid beside walls)."""
+    """particles.lattice = 'bcc' through the real case path, fluid and walls on the tank's body-centred lattice:
+    a small tank (0.12 m of water, 0.12 m square; 5 x 5 x 5 cubes of edge 0.024 m, 250 particles) holds rho0 V to
+    round-off and stays hydrostatic and still over 0.3 s. Measured at 0.3 s: mean pressure below mid-depth +4.0 %
+    (an instant of the acoustic ringing; cubic +3.0 %), largest speed 1.6 % of sqrt(gH) (cubic 1.4 %)."""
     depth = 0.12
     summary, _, sim = run_case("hydrostatic_3d.toml", "output.vtk=false", "particles.lattice=bcc", "time.end=0.3",
                                "tank.size=[0.12, 0.12, 0.2]", f"fluid.0.max=[0.12, 0.12, {depth}]",
@@ -77,7 +76,7 @@ def test_hydrostatic_3d_on_the_body_centred_lattice(run_case):
     z = s.pos[fl, 2]
     deep = z < 0.5 * depth
     assert s.p[fl][deep].mean() == pytest.approx(RHO * G * (depth - z[deep]).mean(), rel=0.05)
-    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.05 * np.sqrt(G * depth)
+    assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.03 * np.sqrt(G * depth)
 
 
 def test_hydrostatic_2d_mirror_walls(run_case):

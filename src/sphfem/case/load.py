@@ -378,6 +378,9 @@ def check_geometry(case: Case) -> None:
                                                and pr.body not in body_names):
             raise CaseError(f"probe[{k}]: {pr.kind!r} needs obstacle = one of {names}, solid = one of {solid_names} "
                             f"or body = one of {body_names}")
+        given = [w for w in ("obstacle", "solid", "body") if getattr(pr, w) is not None]
+        if pr.kind in ("force", "moment") and len(given) > 1:
+            raise CaseError(f"probe[{k}]: {pr.kind!r} takes one of obstacle, solid or body, not {' and '.join(given)}")
         if pr.position is not None and pr.kind in ("pressure", "height", "velocity"):
             for a, x in enumerate(pr.position):
                 if not (-tol <= x <= size[a] + tol):

@@ -47,23 +47,45 @@ def bcc_edges(lo, hi, dx: float) -> np.ndarray:
     return length / np.maximum(1, np.round(length / (BCC_EDGE * dx)))
 
 
-def fluid_box(lo, hi, dx: float, lattice: str = "cubic") -> np.ndarray:
+def tank_edges(size, dx: float, top: float | None = None) -> np.ndarray:
+    """Edges (dim,) of the body-centred cubes of a tank [0, size]: a whole number of cubes per axis, each edge the
+    nearest to BCC_EDGE dx; vertically, a whole number up to ``top`` where given (an open tank: the fluid's
+    surface, so that the fluid ends a quarter of an edge below it). The tank's fluid and walls share this lattice."""
+    span = np.asarray(size, float).copy()
+    if top is not None:
+        span[-1] = top
+    return span / np.maximum(1, np.round(span / (BCC_EDGE * dx)))
+
+
+def bcc_points(lo, hi, edge) -> np.ndarray:
+    """Points of the body-centred lattice of cube edges ``edge`` (dim,) whose corners lie at edge (i + 1/4) and
+    centres at edge (i + 3/4) from the origin, with lo <= x < hi per axis."""
+    parts = []
+    for f in (0.25, 0.75):
+        axes = [e * (np.arange(np.ceil(a / e - f - 1e-9), np.ceil(b / e - f - 1e-9)) + f) for a, b, e in zip(lo, hi, edge)]
+        parts.append(grid_points(*axes))
+    return np.concatenate(parts)
+
+
+def fluid_box(lo, hi, dx: float, lattice: str = "cubic", edge=None) -> np.ndarray:
     """Lattice filling [lo, hi] (the box of :func:`box_cells`: the count of dx per axis rounded to the nearest
-    integer): simple cubic of spacing dx, or (``"bcc"``) body-centred cubic with the edges of :func:`bcc_edges`,
-    the corners a quarter of an edge in from the box's faces and the centres three quarters."""
+    integer): simple cubic of spacing dx from the box's corner; or (``"bcc"``) body-centred cubic, on the
+    tank's lattice of cube edges ``edge`` (:func:`tank_edges`, :func:`bcc_points`) where given, else with the
+    box's own edges (:func:`bcc_edges`), the corners a quarter of an edge in from its faces."""
     if lattice == "cubic":
         return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
+    top = np.asarray(lo, float) + box_cells(lo, hi, dx) * dx
+    if edge is not None:
+        return bcc_points(lo, top, edge)
     edge = bcc_edges(lo, hi, dx)
-    cubes = np.round((box_cells(lo, hi, dx) * dx) / edge).astype(np.int64)
-    return np.concatenate([grid_points(*[a + e * (np.arange(n) + f) for a, e, n in zip(lo, edge, cubes)])
-                           for f in (0.25, 0.75)])
+    return np.asarray(lo, float) + bcc_points(np.zeros(len(lo)), top - np.asarray(lo, float), edge)
 
 
-def particle_volume(lo, hi, dx: float, lattice: str = "cubic") -> float:
+def particle_volume(lo, hi, dx: float, lattice: str = "cubic", edge=None) -> float:
     """Volume (m^dim) each particle of :func:`fluid_box` holds: dx^dim, or half a body-centred cube."""
     if lattice == "cubic":
         return dx ** len(lo)
-    return float(np.prod(bcc_edges(lo, hi, dx))) / 2.0
+    return float(np.prod(bcc_edges(lo, hi, dx) if edge is None else edge)) / 2.0
 
 
 def layer_half(dx: float, lattice: str = "cubic") -> float:
@@ -80,9 +102,10 @@ def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
 
 
 def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: bool = False,
-               floor: bool = True) -> tuple[np.ndarray, np.ndarray]:
+               floor: bool = True, lattice: str = "cubic", edges=None) -> tuple[np.ndarray, np.ndarray]:
     """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces (without ``floor``, the
-    side walls only: a terrain is the floor).
+    side walls only: a terrain is the floor); with ``lattice = "bcc"``, the tank's body-centred lattice of cube
+    edges ``edges`` (:func:`tank_edges`) continued through its faces to the same depth (:func:`bcc_walls`).
 
     No walls are made normal to a ``periodic`` axis, and the floor spans exactly one period along it. With
     ``lid`` the top is closed by a wall like the floor. Returns the points and the face each belongs to
@@ -92,6 +115,8 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
     per = list(periodic) if periodic is not None else [False] * dim
     t = layers * dx
     height = size[-1]
+    if lattice == "bcc":
+        return bcc_walls(size, np.asarray(edges, float), t, per, lid, floor)
     parts, faces = [], []
 
     def tangential(a, sh, pad):
@@ -128,6 +153,29 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
                 parts.append(pts)
                 faces.append(np.full(len(pts), 2 + 2 * a + side, dtype=np.int32))
     return np.concatenate(parts), np.concatenate(faces)
+
+
+def bcc_walls(size, edges: np.ndarray, t: float, per, lid: bool, floor: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Walls on the tank's body-centred lattice (cube edges ``edges``, :func:`tank_edges`): its points outside the tank and within
+    ``t`` of it, so that the fluid's first layers meet the walls' as the bulk's meet each other. The floor (and
+    lid) runs under the side walls, the walls normal to x span the full width, as in :func:`tank_walls`."""
+    dim = len(size)
+    size = np.asarray(size, float)
+    walled = ~np.asarray(per, bool)
+    lo = np.where(walled, -t, 0.0)
+    hi = np.where(walled, size + t, size)
+    if not lid:
+        hi[-1] = size[-1]
+    if not floor:
+        lo[-1] = 0.0
+    pts = bcc_points(lo, hi, edges)
+    inside = np.all((pts[:, walled] > 0.0) & (pts[:, walled] < size[walled]), axis=1)
+    pts = pts[~inside]
+    face = np.full(len(pts), -1, np.int32)
+    for a in range(dim - 2, -1, -1):  # the first axis wins where walls meet
+        face = np.where(pts[:, a] < 0.0, 2 + 2 * a, np.where(pts[:, a] > size[a], 3 + 2 * a, face))
+    face = np.where(pts[:, -1] < 0.0, FLOOR, np.where(pts[:, -1] > size[-1], LID_FACE, face)).astype(np.int32)
+    return pts, face
 
 
 FLOOR = 0
@@ -186,5 +234,5 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["BCC_EDGE", "bcc_edges", "box_cells", "fluid_box", "layer_half", "particle_volume", "tank_walls",
-           "tank_faces", "hydrostatic_pressure"]
+__all__ = ["BCC_EDGE", "bcc_edges", "bcc_points", "bcc_walls", "tank_edges", "box_cells", "fluid_box", "layer_half",
+           "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure"]

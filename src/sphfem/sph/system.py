@@ -16,7 +16,17 @@ from scipy.spatial import cKDTree
 
 from ..case.schema import Case
 from ..errors import Unstable
-from ..geometry.lattice import LID_FACE, box_cells, fluid_box, hydrostatic_pressure, layer_half, particle_volume, tank_faces, tank_walls
+from ..geometry.lattice import (
+    LID_FACE,
+    box_cells,
+    fluid_box,
+    hydrostatic_pressure,
+    layer_half,
+    particle_volume,
+    tank_edges,
+    tank_faces,
+    tank_walls,
+)
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
@@ -81,6 +91,17 @@ def first_dt(case: Case) -> float:
     return stable_dt(case.h_over_dx * case.particles.dx, sound_speed(case), 0.0, g, case.time.cfl, nu)
 
 
+def tank_lattice(case: Case) -> np.ndarray | None:
+    """The edges of the tank's body-centred cubes (:func:`sphfem.geometry.lattice.tank_edges`), which its fluid
+    and walls share, or None on the cubic lattice. In an open tank the cubes stack up to the highest top of the
+    fluid boxes (those without a level or a depth), so that it is whole."""
+    if case.lattice != "bcc":
+        return None
+    tops = [b.max[-1] for b in case.fluid if b.level is None and b.depth is None]
+    top = None if case.tank.lid or not tops else max(tops)
+    return tank_edges(case.tank.size, case.particles.dx, top)
+
+
 def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float = 0.5, half: float | None = None) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
     :func:`fluid_box`), below its ``level`` by at least ``half`` (half the lattice's layer spacing, default dx/2:
@@ -136,7 +157,7 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     parts = []
     for b in case.fluid:
         lo = np.asarray(b.min, float)
-        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, case.lattice)
+        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, case.lattice, tank_lattice(case))
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
@@ -237,11 +258,11 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     cut_trees = [(depth, cKDTree(body_pts) if len(body_pts) else None) for depth, body_pts in cuts]
     gap = PACKED_GAP if case.particles.relax else 0.5  # dx off curved solids and terrain (clear_of_solids)
     for k, b in enumerate(case.fluid):
-        pts = fluid_box(b.min, b.max, dx, case.lattice)
+        pts = fluid_box(b.min, b.max, dx, case.lattice, tank_lattice(case))
         pts = pts[in_block(b, pts, terrain, up, dx, gap, layer_half(dx, case.lattice))
                   & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
-        fluid_volume.append(np.full(pts.shape[0], particle_volume(b.min, b.max, dx, case.lattice)))
+        fluid_volume.append(np.full(pts.shape[0], particle_volume(b.min, b.max, dx, case.lattice, tank_lattice(case))))
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
     xf = np.concatenate(fluid_parts)
@@ -250,11 +271,14 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         xf = xf + rng.uniform(-case.particles.jitter, case.particles.jitter, xf.shape) * dx
     phase_f = np.concatenate(fluid_phase)
     periodic = case.tank.periodic or [False] * dim
-    walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None)
+    walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None,
+                                  lattice=case.lattice, edges=tank_lattice(case))
+    wall_volume = [np.full(len(walls), particle_volume(size, size, dx, case.lattice, tank_lattice(case)))]
     if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
         walls = seat_on_ground(walls, terrain, size)
         ground, ground_ghosts = floor_particles(terrain, size, dx, layers, layers * dx)
         walls = np.concatenate([walls, ground])
+        wall_volume.append(np.full(len(ground), dx**dim))
         wall_face = np.concatenate([wall_face, np.full(len(ground), -1, np.int32)])
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
@@ -317,7 +341,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         rho=rho,
         drho=np.zeros(n),
         p=np.zeros(n),
-        mass=rho0[phase] * np.concatenate([*fluid_volume, np.full(n_b, dx**dim)]),
+        mass=rho0[phase] * np.concatenate([*fluid_volume, *wall_volume, np.full(n_b - len(walls), dx**dim)]),
         fluid=fluid,
         body=np.concatenate(fluid_body + bound_body),
         pid=np.arange(n, dtype=np.int64),

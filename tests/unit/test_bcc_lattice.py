@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 import pytest
 
-from sphfem.geometry.lattice import BCC_EDGE, fluid_box, particle_volume
+from sphfem.geometry.lattice import BCC_EDGE, FLOOR, LID_FACE, fluid_box, particle_volume, tank_edges, tank_walls
 from sphfem.sph.kernels import WENDLAND_C2, kernel_f
 
 
@@ -79,3 +79,28 @@ def test_bcc_box_fills_the_box_with_whole_cubes(size):
     d = np.linalg.norm(pts[:, None] - pts[None], axis=2)
     np.fill_diagonal(d, np.inf)
     assert d.min() == pytest.approx(min(0.5 * np.linalg.norm(edge), *edge[cubes > 1]), rel=1e-12)
+
+
+@pytest.mark.parametrize("lid", [False, True])
+def test_bcc_walls_continue_the_fluids_lattice(lid):
+    """The tank's walls on its body-centred lattice: outside the tank only, as deep as the cubic layers, each
+    particle on the face it lies behind, and the fluid's first layer as far from the walls' as from its own."""
+    dx, size = 0.02, (0.2, 0.16, 0.3)
+    edges = tank_edges(size, dx, None if lid else 0.2)
+    walls, face = tank_walls(size, dx, 3, False, None, lid, lattice="bcc", edges=edges)
+    fluid = fluid_box([0.0, 0.0, 0.0], [0.2, 0.16, 0.2], dx, "bcc", edges)
+    inner = np.all((walls > 0.0) & (walls < np.asarray(size)), axis=1)
+    assert not inner.any()
+    assert walls[:, 2].min() > -3 * dx and (walls[:, 2].max() > size[2]) == lid
+    assert np.all(face[walls[:, 2] < 0] == FLOOR)
+    side = (walls[:, 2] > 0) & (walls[:, 2] < size[2])
+    assert np.all(face[walls[:, 2] > size[2]] == LID_FACE)
+    if not lid:
+        assert walls[:, 2].max() < size[2]
+    np.testing.assert_array_equal(face[side & (walls[:, 0] < 0)], 2)
+    np.testing.assert_array_equal(face[side & (walls[:, 0] > 0) & (walls[:, 0] < size[0]) & (walls[:, 1] > size[1])], 5)
+    nearest = np.min(np.linalg.norm(fluid[:, None] - walls[None], axis=2))
+    own = np.linalg.norm(fluid[:, None] - fluid[None], axis=2)
+    np.fill_diagonal(own, np.inf)
+    assert nearest == pytest.approx(own.min(), rel=1e-9)
+    assert fluid[:, 2].max() == pytest.approx(0.2 - edges[2] / 4, rel=1e-12)  # the open tank's cubes end at the top
