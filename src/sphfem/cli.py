@@ -183,7 +183,7 @@ def cmd_check(args) -> int:
         dts.append(first_dt(case))
         particles = state.n
         lines.append(f"particles   {state.n} ({n_fluid} fluid, {state.n - n_fluid} boundary)")
-        lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m")
+        lines.append(f"dx, h       {d.dx:.6g} m, {d.h:.6g} m, {case.lattice} lattice")
         lines.append(f"c0          {d.c0:.6g} m/s")
         lines.append(f"scheme      {ph.resolved_scheme}, shifting {'on' if ph.resolved_shifting else 'off'}, "
                      f"walls {ph.wall_pressure}"

@@ -63,10 +63,12 @@ end = 0.02
 
 
 def test_flat_raster_is_the_flat_tank(tmp_path):
-    """A raster of zeros gives the tank's own floor: the same particles, the same first steps."""
+    """A raster of zeros gives the tank's own floor on the cubic lattice (a terrain's default; a tank without
+    one is body-centred by default): the same particles, the same first steps."""
     flat = write_asc(tmp_path / "flat.asc", np.zeros((41, 31)))
     with_terrain = load_case(LAKE.format(path=flat, extra=""))
-    without = load_case(LAKE.format(path=flat, extra="").replace(f'[terrain]\npath = "{flat}"\n', ""))
+    without = load_case(LAKE.format(path=flat, extra="").replace(f'[terrain]\npath = "{flat}"\n', ""),
+                        ["particles.lattice=cubic"])
     a, _ = build_particles(with_terrain, [])
     b, _ = build_particles(without, [])
     order_a = np.lexsort(a.pos.T[::-1])

@@ -46,8 +46,9 @@ class Particles(Section):
         None,
         "the fluid's starting lattice: 'cubic' (spacing dx) or, in 3-D, 'bcc' (body-centred cubes of edge about "
         "2^(1/3) dx, each particle holding dx^3): under the hydrostatic pressure the simple cubic lattice is not a "
-        "stable state of the pressure force in 3-D and a tank at rest leaves it, the body-centred one is "
-        "(docs/method.md); default 'cubic'",
+        "stable state of the pressure force in 3-D and a tank at rest leaves it, the body-centred one is; with "
+        "'bcc' the tank's walls continue the fluid's lattice (docs/method.md); default 'bcc' in 3-D without a "
+        "terrain, else 'cubic'",
     )
     jitter: float = _f(0.0, "random displacement of each initial fluid particle along each axis, uniform in "
                        "[-jitter, jitter] dx (members of an ensemble: `sphfem sweep --ensemble`)", "", ge=0.0, le=0.25)
@@ -614,7 +615,7 @@ class Case(Section):
     def lattice(self) -> str:
         if self.particles is not None and self.particles.lattice is not None:
             return self.particles.lattice
-        return "cubic"
+        return "bcc" if self.dim == 3 and self.terrain is None else "cubic"
 
     @property
     def up(self) -> np.ndarray:

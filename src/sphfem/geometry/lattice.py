@@ -6,10 +6,11 @@ box's lower corner; wall layer k lies (k + 1/2) dx outside the wall face, so the
 particles are dx apart and the wall face is half-way between them (as in DualSPHysics). With ``stagger``,
 odd layers are shifted by half a spacing along the face (Crespo, Gómez-Gesteira & Dalrymple 2007).
 
-A 3-D fluid box may instead start on a body-centred cubic lattice (``lattice = "bcc"``): cubes of edge
-a = 2^(1/3) dx (stretched per axis to fill the box with whole cubes), a particle at each corner and one at the
-centre, so that each particle holds about dx^3. Under pressure the simple cubic lattice is not a stable state of
-the SPH pressure force, the body-centred one is (at the default h/dx = sqrt 3; docs/method.md).
+A 3-D tank may instead be filled on a body-centred cubic lattice (``lattice = "bcc"``, the 3-D default without a
+terrain): cubes of edge about 2^(1/3) dx, a whole number per axis of the tank (:func:`tank_edges`), a particle at
+each corner and one at the centre, so that each particle holds half a cube, about dx^3; the tank's walls are
+the same lattice continued through its faces (:func:`bcc_walls`). Under pressure the simple cubic lattice is not
+a stable state of the SPH pressure force, the body-centred one is (at the default h/dx = sqrt 3; docs/method.md).
 """
 
 from __future__ import annotations

@@ -827,4 +827,4 @@ class FluidSystem:
         d = self.derived
         return {"physics": {"c0": d.c0, "gravity": [float(v) for v in d.gravity[: d.dim]], "scheme": self.scheme,
                             "shifting": self.shifting},
-                "particles": {"h_over_dx": self.case.h_over_dx, "stagger": self.case.stagger}}
+                "particles": {"h_over_dx": self.case.h_over_dx, "stagger": self.case.stagger, "lattice": self.case.lattice}}
