@@ -55,7 +55,8 @@ kind = "mass"
 
 
 def slope_case(dx: float, end: float, width: float = WIDTH) -> str:
-    return COMMON.format(dx=dx, c0=C0, end=end) + f"""
+    # the cubic lattice, as the raster run's (a terrain's default), so that the two runs differ in their floors only
+    return COMMON.format(dx=dx, c0=C0, end=end).replace("[particles]", '[particles]\nlattice = "cubic"') + f"""
 [tank]
 size = [{LENGTH}, {width}, {2.5 * D}]
 slope = {SLOPE}

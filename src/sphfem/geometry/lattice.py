@@ -89,10 +89,12 @@ def particle_volume(lo, hi, dx: float, lattice: str = "cubic", edge=None) -> flo
     return float(np.prod(bcc_edges(lo, hi, dx) if edge is None else edge)) / 2.0
 
 
-def layer_half(dx: float, lattice: str = "cubic") -> float:
-    """Half the spacing of :func:`fluid_box`'s layers along an axis (m): how far its outer particles lie
-    inside the box's faces, dx/2 or a quarter of a body-centred cube's edge."""
-    return 0.5 * dx if lattice == "cubic" else 0.25 * BCC_EDGE * dx
+def layer_half(dx: float, lattice: str = "cubic", edge=None) -> float:
+    """Half the spacing of :func:`fluid_box`'s layers along the vertical (m): how far its outer particles lie
+    inside the box's faces, dx/2 or a quarter of a body-centred cube's vertical edge (``edge``, default BCC_EDGE dx)."""
+    if lattice == "cubic":
+        return 0.5 * dx
+    return 0.25 * (BCC_EDGE * dx if edge is None else float(edge[-1]))
 
 
 def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:

@@ -162,7 +162,7 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
         for other in case.fluid:
-            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, layer_half(dx, case.lattice))]
+            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, layer_half(dx, case.lattice, tank_lattice(case)))]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
     if len(air) and fluid_tree.n:
@@ -259,7 +259,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     gap = PACKED_GAP if case.particles.relax else 0.5  # dx off curved solids and terrain (clear_of_solids)
     for k, b in enumerate(case.fluid):
         pts = fluid_box(b.min, b.max, dx, case.lattice, tank_lattice(case))
-        pts = pts[in_block(b, pts, terrain, up, dx, gap, layer_half(dx, case.lattice))
+        pts = pts[in_block(b, pts, terrain, up, dx, gap, layer_half(dx, case.lattice, tank_lattice(case)))
                   & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
         fluid_volume.append(np.full(pts.shape[0], particle_volume(b.min, b.max, dx, case.lattice, tank_lattice(case))))
