@@ -40,8 +40,9 @@ def test_hydrostatic_2d(run_case):
 
 def test_hydrostatic_3d(run_case, tmp_path):
     """The shipped 3-D tank narrowed to 0.2 x 0.2 m (0.4 m of water: walls and corners close all round; 6.7 k
-    particles instead of 17 k, for the suite's time) at rest, within 5 % of hydrostatic. Measured: mean particle
-    pressure +1.5 %, floor probe -0.6 %, largest speed 1.5 % of sqrt(gH)."""
+    particles instead of 17 k, for the suite's time) at rest, within 5 % of hydrostatic. Measured on the default
+    body-centred lattice at 0.8 s: mean particle pressure +1.9 %, floor probe -0.6 %, largest speed 0.76 % of
+    sqrt(gH) (the cubic lattice: +1.6 %, -0.6 %, 1.5 %)."""
     summary, probes, sim = run_case("hydrostatic_3d.toml", "output.vtk=false", "tank.size=[0.2, 0.2, 0.5]",
                                     "fluid.0.max=[0.2, 0.2, 0.4]", "probe.0.position=[0.1, 0.1, 0.01]")
     assert summary["status"] == "completed"
