@@ -63,22 +63,21 @@ def test_the_square_lattice_is_stable_at_the_2d_default():
     assert lowest_stiffness(np.eye(2), np.zeros((1, 2)), 3.0**0.5, nk=24) < -0.005  # -0.012: why 2-D takes h/dx = 2
 
 
-@pytest.mark.parametrize("size", [(0.2, 0.2, 0.2), (0.8, 0.6, 0.12), (0.11, 0.37, 0.05)])
-def test_bcc_box_fills_the_box_with_whole_cubes(size):
+@pytest.mark.parametrize("size", [(0.2, 0.2, 0.2), (0.8, 0.6, 0.12), (0.12, 0.38, 0.06)])
+def test_bcc_box_fills_the_tank_with_whole_cubes(size):
     dx = 0.02
-    pts = fluid_box([0.0, 0.0, 0.0], size, dx, "bcc")
-    cells = np.maximum(1, np.round(np.asarray(size) / dx))
-    box = cells * dx
-    cubes = np.round(box / (BCC_EDGE * dx))
-    edge = box / cubes
+    edges = tank_edges(size, dx)
+    pts = fluid_box([0.0, 0.0, 0.0], size, dx, edges)
+    cubes = np.round(np.asarray(size) / (BCC_EDGE * dx))
+    np.testing.assert_allclose(edges, np.asarray(size) / cubes, rtol=1e-12)
     assert len(pts) == 2 * int(np.prod(cubes))
-    np.testing.assert_allclose(pts.min(axis=0), edge / 4, rtol=1e-12)
-    np.testing.assert_allclose(pts.max(axis=0), box - edge / 4, rtol=1e-12)
-    assert particle_volume([0.0, 0.0, 0.0], size, dx, "bcc") * len(pts) == pytest.approx(np.prod(box), rel=1e-12)
+    np.testing.assert_allclose(pts.min(axis=0), edges / 4, rtol=1e-12)
+    np.testing.assert_allclose(pts.max(axis=0), np.asarray(size) - edges / 4, rtol=1e-12)
+    assert particle_volume(dx, 3, edges) * len(pts) == pytest.approx(np.prod(size), rel=1e-12)
     # the nearest neighbours: half the cube's diagonal away (or an edge, along an axis that holds two cubes)
     d = np.linalg.norm(pts[:, None] - pts[None], axis=2)
     np.fill_diagonal(d, np.inf)
-    assert d.min() == pytest.approx(min(0.5 * np.linalg.norm(edge), *edge[cubes > 1]), rel=1e-12)
+    assert d.min() == pytest.approx(min(0.5 * np.linalg.norm(edges), *edges[cubes > 1]), rel=1e-12)
 
 
 @pytest.mark.parametrize("lid", [False, True])
@@ -87,8 +86,8 @@ def test_bcc_walls_continue_the_fluids_lattice(lid):
     particle on the face it lies behind, and the fluid's first layer as far from the walls' as from its own."""
     dx, size = 0.02, (0.2, 0.16, 0.3)
     edges = tank_edges(size, dx, None if lid else 0.2)
-    walls, face = tank_walls(size, dx, 3, False, None, lid, lattice="bcc", edges=edges)
-    fluid = fluid_box([0.0, 0.0, 0.0], [0.2, 0.16, 0.2], dx, "bcc", edges)
+    walls, face = tank_walls(size, dx, 3, False, None, lid, edges=edges)
+    fluid = fluid_box([0.0, 0.0, 0.0], [0.2, 0.16, 0.2], dx, edges)
     inner = np.all((walls > 0.0) & (walls < np.asarray(size)), axis=1)
     assert not inner.any()
     assert walls[:, 2].min() > -3 * dx and (walls[:, 2].max() > size[2]) == lid

@@ -41,13 +41,6 @@ def box_cells(lo, hi, dx: float) -> np.ndarray:
 BCC_EDGE = 2.0 ** (1.0 / 3.0)  # the body-centred cube's edge / dx: two particles per cube hold dx^3 each
 
 
-def bcc_edges(lo, hi, dx: float) -> np.ndarray:
-    """Edges (dim,) of the body-centred cubes that fill the box of :func:`box_cells` with a whole number of
-    cubes per axis, each the nearest to BCC_EDGE dx."""
-    length = box_cells(lo, hi, dx) * dx
-    return length / np.maximum(1, np.round(length / (BCC_EDGE * dx)))
-
-
 def tank_edges(size, dx: float, top: float | None = None) -> np.ndarray:
     """Edges (dim,) of the body-centred cubes of a tank [0, size]: a whole number of cubes per axis, each edge the
     nearest to BCC_EDGE dx; vertically, a whole number up to ``top`` where given (an open tank: the fluid's
@@ -68,33 +61,25 @@ def bcc_points(lo, hi, edge) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def fluid_box(lo, hi, dx: float, lattice: str = "cubic", edge=None) -> np.ndarray:
+def fluid_box(lo, hi, dx: float, edges=None) -> np.ndarray:
     """Lattice filling [lo, hi] (the box of :func:`box_cells`: the count of dx per axis rounded to the nearest
-    integer): simple cubic of spacing dx from the box's corner; or (``"bcc"``) body-centred cubic, on the
-    tank's lattice of cube edges ``edge`` (:func:`tank_edges`, :func:`bcc_points`) where given, else with the
-    box's own edges (:func:`bcc_edges`), the corners a quarter of an edge in from its faces."""
-    if lattice == "cubic":
+    integer): simple cubic of spacing dx from the box's corner, or, given the tank's cube ``edges``
+    (:func:`tank_edges`), the tank's body-centred lattice inside the box (:func:`bcc_points`)."""
+    if edges is None:
         return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
-    top = np.asarray(lo, float) + box_cells(lo, hi, dx) * dx
-    if edge is not None:
-        return bcc_points(lo, top, edge)
-    edge = bcc_edges(lo, hi, dx)
-    return np.asarray(lo, float) + bcc_points(np.zeros(len(lo)), top - np.asarray(lo, float), edge)
+    return bcc_points(lo, np.asarray(lo, float) + box_cells(lo, hi, dx) * dx, edges)
 
 
-def particle_volume(lo, hi, dx: float, lattice: str = "cubic", edge=None) -> float:
-    """Volume (m^dim) each particle of :func:`fluid_box` holds: dx^dim, or half a body-centred cube."""
-    if lattice == "cubic":
-        return dx ** len(lo)
-    return float(np.prod(bcc_edges(lo, hi, dx) if edge is None else edge)) / 2.0
+def particle_volume(dx: float, dim: int, edges=None) -> float:
+    """Volume (m^dim) each particle of :func:`fluid_box` and :func:`tank_walls` holds: dx^dim on the cubic
+    lattice, half a body-centred cube of ``edges``."""
+    return dx**dim if edges is None else float(np.prod(edges)) / 2.0
 
 
-def layer_half(dx: float, lattice: str = "cubic", edge=None) -> float:
+def layer_half(dx: float, edges=None) -> float:
     """Half the spacing of :func:`fluid_box`'s layers along the vertical (m): how far its outer particles lie
-    inside the box's faces, dx/2 or a quarter of a body-centred cube's vertical edge (``edge``, default BCC_EDGE dx)."""
-    if lattice == "cubic":
-        return 0.5 * dx
-    return 0.25 * (BCC_EDGE * dx if edge is None else float(edge[-1]))
+    inside the box's faces, dx/2 on the cubic lattice, a quarter of the vertical edge of the cubes ``edges``."""
+    return 0.5 * dx if edges is None else 0.25 * float(edges[-1])
 
 
 def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
@@ -105,10 +90,10 @@ def periodic_points(length: float, dx: float, shifted: bool) -> np.ndarray:
 
 
 def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: bool = False,
-               floor: bool = True, lattice: str = "cubic", edges=None) -> tuple[np.ndarray, np.ndarray]:
+               floor: bool = True, edges=None) -> tuple[np.ndarray, np.ndarray]:
     """Floor and side walls of the tank [0, size], ``layers`` deep outside the inner faces (without ``floor``, the
-    side walls only: a terrain is the floor); with ``lattice = "bcc"``, the tank's body-centred lattice of cube
-    edges ``edges`` (:func:`tank_edges`) continued through its faces to the same depth (:func:`bcc_walls`).
+    side walls only: a terrain is the floor); given the cube ``edges`` (:func:`tank_edges`), the tank's
+    body-centred lattice continued through its faces to the same depth (:func:`bcc_walls`).
 
     No walls are made normal to a ``periodic`` axis, and the floor spans exactly one period along it. With
     ``lid`` the top is closed by a wall like the floor. Returns the points and the face each belongs to
@@ -118,7 +103,7 @@ def tank_walls(size, dx: float, layers: int, stagger: bool, periodic=None, lid: 
     per = list(periodic) if periodic is not None else [False] * dim
     t = layers * dx
     height = size[-1]
-    if lattice == "bcc":
+    if edges is not None:
         return bcc_walls(size, np.asarray(edges, float), t, per, lid, floor)
     parts, faces = [], []
 
@@ -237,5 +222,5 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
     return p
 
 
-__all__ = ["BCC_EDGE", "bcc_edges", "bcc_points", "bcc_walls", "tank_edges", "box_cells", "fluid_box", "layer_half",
+__all__ = ["BCC_EDGE", "bcc_points", "bcc_walls", "tank_edges", "box_cells", "fluid_box", "layer_half",
            "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure"]

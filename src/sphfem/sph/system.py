@@ -102,9 +102,9 @@ def tank_lattice(case: Case) -> np.ndarray | None:
     return tank_edges(case.tank.size, case.particles.dx, top)
 
 
-def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float = 0.5, half: float | None = None) -> np.ndarray:
+def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float, half: float) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
-    :func:`fluid_box`), below its ``level`` by at least ``half`` (half the lattice's layer spacing, default dx/2:
+    :func:`fluid_box`), below its ``level`` by at least ``half`` (half the lattice's vertical layer spacing:
     :func:`sphfem.geometry.lattice.layer_half`), within its ``depth`` above the terrain's layer base (``gap``,
     :func:`sphfem.geometry.terrain.layer_base`); solids are not cut here."""
     inside = np.ones(pts.shape[0], dtype=bool)
@@ -112,7 +112,7 @@ def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float 
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
         inside &= (cell >= 0) & (cell < n)
     if b.level is not None:  # below a surface level in the world: the height against gravity
-        inside &= pts @ up <= b.level - (0.5 * dx if half is None else half) + 1e-9 * dx
+        inside &= pts @ up <= b.level - half + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
         inside &= depth_below(terrain, pts) < b.depth + layer_base(terrain, pts, dx, gap) - 1e-9 * dx
     return inside
@@ -154,15 +154,17 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     size = np.asarray(case.tank.size, float)
     periodic = np.asarray(case.tank.periodic or [False] * case.dim, bool)
     k = math.ceil(reach / dx - 1e-9)
+    edges = tank_lattice(case)
+    half = layer_half(dx, edges)
     parts = []
     for b in case.fluid:
         lo = np.asarray(b.min, float)
-        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, case.lattice, tank_lattice(case))
+        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, edges)
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
         for other in case.fluid:
-            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, layer_half(dx, case.lattice, tank_lattice(case)))]
+            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, half)]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
     if len(air) and fluid_tree.n:
@@ -254,15 +256,15 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
     up = case.up
-    fluid_parts, fluid_body, fluid_phase, fluid_volume = [], [], [], []
+    fluid_parts, fluid_body, fluid_phase = [], [], []
     cut_trees = [(depth, cKDTree(body_pts) if len(body_pts) else None) for depth, body_pts in cuts]
     gap = PACKED_GAP if case.particles.relax else 0.5  # dx off curved solids and terrain (clear_of_solids)
+    edges = tank_lattice(case)
+    volume, half = particle_volume(dx, dim, edges), layer_half(dx, edges)
     for k, b in enumerate(case.fluid):
-        pts = fluid_box(b.min, b.max, dx, case.lattice, tank_lattice(case))
-        pts = pts[in_block(b, pts, terrain, up, dx, gap, layer_half(dx, case.lattice, tank_lattice(case)))
-                  & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
+        pts = fluid_box(b.min, b.max, dx, edges)
+        pts = pts[in_block(b, pts, terrain, up, dx, gap, half) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         fluid_parts.append(pts)
-        fluid_volume.append(np.full(pts.shape[0], particle_volume(b.min, b.max, dx, case.lattice, tank_lattice(case))))
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
     xf = np.concatenate(fluid_parts)
@@ -272,8 +274,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     phase_f = np.concatenate(fluid_phase)
     periodic = case.tank.periodic or [False] * dim
     walls, wall_face = tank_walls(size, dx, layers, case.stagger, periodic, case.tank.lid, floor=terrain is None,
-                                  lattice=case.lattice, edges=tank_lattice(case))
-    wall_volume = [np.full(len(walls), particle_volume(size, size, dx, case.lattice, tank_lattice(case)))]
+                                  edges=edges)
+    wall_volume = [np.full(len(walls), volume)]
     if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
         walls = seat_on_ground(walls, terrain, size)
         ground, ground_ghosts = floor_particles(terrain, size, dx, layers, layers * dx)
@@ -341,7 +343,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         rho=rho,
         drho=np.zeros(n),
         p=np.zeros(n),
-        mass=rho0[phase] * np.concatenate([*fluid_volume, *wall_volume, np.full(n_b - len(walls), dx**dim)]),
+        mass=rho0[phase] * np.concatenate([np.full(xf.shape[0], volume), *wall_volume, np.full(n_b - len(walls), dx**dim)]),
         fluid=fluid,
         body=np.concatenate(fluid_body + bound_body),
         pid=np.arange(n, dtype=np.int64),
