@@ -11,6 +11,7 @@ from sphfem.case.load import CaseError
 from sphfem.geometry.terrain import load_terrain, read_asc
 from sphfem.geometry.terrain import write_asc as terrain_write_asc
 from sphfem.simulation import Simulation
+from sphfem.sph.kernels import KERNELS, kernel_w
 from sphfem.sph.system import build_particles
 from tests.conftest import CASES
 
@@ -108,6 +109,31 @@ def test_side_walls_stand_on_the_ground():
         below = ground[tree.query_ball_point([x * d.dx, y * d.dx], 0.3 * d.dx)]
         gaps.append(z - below[:, 2].max())
     assert 0.98 * d.dx < min(gaps) and max(gaps) < 1.02 * d.dx
+
+
+@pytest.mark.parametrize("slope", [20.0, 30.0])
+def test_sloping_ground_holds_its_volume(tmp_path, slope):
+    """Each ground particle stands for a footprint cell dx^2 of the sloping surface (dx^2 / n_z of it) and dx of
+    depth along the normal: the ground's kernel sum sum_j V_j W_ij, where the first fluid layer stands (dx/2 above
+    the surface along its normal), is the flat ground's within 1 % on a plane at 20 and 30 degrees (measured +0.3
+    and +0.4 %; with dx^3 per particle, as before 2026-12-21, it fell with n_z: -5.8 and -13 %)."""
+    xs = (np.arange(43) - 1) * 0.02
+    sums = []
+    for deg in (0.0, slope):
+        z = np.repeat(((0.8 - xs) * math.tan(math.radians(deg)))[:, None], 33, axis=1)
+        case = load_case(LAKE.format(path=write_asc(tmp_path / f"p{deg:g}.asc", z, corner=(-0.02, -0.02)), extra=""),
+                         ["tank.size=[0.8, 0.6, 0.7]", "fluid.0.max=[0.8, 0.6, 0.66]"])
+        state, d = build_particles(case)
+        terrain = load_terrain(case.terrain)
+        ground = (state.fluid == 0) & (state.face < 2)  # not the side walls
+        pos, volume = state.pos[ground], state.mass[ground] / state.rho[ground]
+        xy = np.array([[0.3 + 0.013 * k, 0.3 + 0.007 * k] for k in range(10)])
+        points = np.column_stack([xy, terrain.height(xy)]) + 0.5 * d.dx * terrain.normal(xy)
+        h = case.h_over_dx * d.dx
+        tree = cKDTree(pos)
+        sums.append(np.mean([sum(volume[j] * kernel_w(KERNELS["wendland_c2"], float(np.linalg.norm(p - pos[j])), h, 3)
+                                 for j in tree.query_ball_point(p, 2 * h)) for p in points]))
+    assert abs(sums[1] / sums[0] - 1.0) < 0.01, sums
 
 
 def test_lake_at_rest_on_bumps(tmp_path):

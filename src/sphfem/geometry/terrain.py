@@ -191,17 +191,21 @@ def check_cover(terrain: Terrain, size, dx: float) -> None:
                            f"0 .. {size[2] - 2 * dx:g} m (the tank's height less 2 dx; set offset or scale)")
 
 
-def floor_particles(terrain: Terrain, size, dx: float, layers: int, pad: float) -> tuple[np.ndarray, np.ndarray]:
+def floor_particles(terrain: Terrain, size, dx: float, layers: int,
+                    pad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Boundary particles (n, 3) of the terrain: under each footprint lattice point (spacing dx, over the side
-    walls' pad), ``layers`` particles (k + 1/2) dx beneath the surface along its normal; and their ghost nodes
-    (n, 3), the mirror images through the surface, (k + 1/2) dx above it (mDBC, English et al. 2022)."""
+    walls' pad), ``layers`` particles (k + 1/2) dx beneath the surface along its normal; their ghost nodes
+    (n, 3), the mirror images through the surface, (k + 1/2) dx above it (mDBC, English et al. 2022); and the
+    volume (n,) each stands for, dx^3 / n_z: a footprint cell dx^2 covers dx^2 / n_z of the sloping surface, and
+    the layer is dx deep along its normal."""
     from .lattice import axis_points, grid_points
 
     xy = grid_points(axis_points(-pad, size[0] + pad, dx, False), axis_points(-pad, size[1] + pad, dx, False))
     top = np.column_stack([xy, terrain.height(xy)])
     n = terrain.normal(xy)
     depth = [(k + 0.5) * dx * n for k in range(layers)]
-    return np.concatenate([top - d for d in depth]), np.concatenate([top + d for d in depth])
+    volume = np.tile(dx**3 / n[:, 2], layers)
+    return np.concatenate([top - d for d in depth]), np.concatenate([top + d for d in depth]), volume
 
 
 def depth_below(terrain: Terrain, pts: np.ndarray) -> np.ndarray:

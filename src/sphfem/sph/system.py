@@ -280,9 +280,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     wall_volume = [np.full(len(walls), volume)]
     if terrain is not None:  # the side walls stand on the ground (under it, its own layers hold the corner)
         walls = seat_on_ground(walls, terrain, size)
-        ground, ground_ghosts = floor_particles(terrain, size, dx, layers, layers * dx)
+        ground, ground_ghosts, ground_volume = floor_particles(terrain, size, dx, layers, layers * dx)
         walls = np.concatenate([walls, ground])
-        wall_volume.append(np.full(len(ground), dx**dim))
+        wall_volume.append(ground_volume)
         wall_face = np.concatenate([wall_face, np.full(len(ground), -1, np.int32)])
     bound_parts = [walls]
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
