@@ -120,7 +120,9 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
                        acc, drho, gdot, shift, surf_last, surf)
 
 
-@nb.njit(cache=True, inline="always")
+# not inlined into the drivers: as a call the CPU driver compiles in half the time (its parallel loop body small;
+# numba inlined the whole pair pass into it, 55 s of compiling on a first run, 24 s now) and runs as fast
+@nb.njit(cache=True, fastmath=FASTMATH)
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
     """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
