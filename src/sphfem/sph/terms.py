@@ -120,8 +120,8 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
                        acc, drho, gdot, shift, surf_last, surf)
 
 
-# not inlined into the drivers: as a call the CPU driver compiles in half the time (its parallel loop body small;
-# numba inlined the whole pair pass into it, 55 s of compiling on a first run, 24 s now) and runs as fast
+# not inlined into the drivers: as a call the CPU driver's parallel loop body stays small, and the first run of a
+# 2-D dam break compiles in 32 s instead of 53 s (2 cores), the step as fast (benchmarks: within noise)
 @nb.njit(cache=True, fastmath=FASTMATH)
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
