@@ -175,9 +175,10 @@ def test_array_drag_series_meets_the_exact_tables(dim, c, exact):
 
 def test_cylinder_in_a_periodic_array_takes_the_stokes_drag(tmp_path):
     """A cylinder held in a box periodic on both axes (cylinder_array_2d: a = 5 dx, Re = 0.04): its drag over the
-    oil's superficial velocity, averaged over 0.15-0.3 s, is Sangani & Acrivos' (1982) within 5 % (-2.1 %
-    measured; -0.7 % at a = 10 dx). The drag grows with the pressure about the body, here 50 Pa (at 800 Pa the
-    same array reads +10.7 %), part of the settling disc's 14 % (docs/validation.md)."""
+    oil's superficial velocity, averaged over 0.15-0.3 s, is Sangani & Acrivos' (1982) within 5 % (-0.9 %
+    measured; -2.1 % with the no-slip extrapolation's floor at h/4, before 2026-12-21). The drag grows with the
+    pressure about the body, here 50 Pa (at 800 Pa the same array read +10.7 %), part of the settling disc's 14 %
+    (docs/validation.md)."""
     from sphfem.results.benchmarks import array_metrics, superficial_velocity
 
     case = load_case(CASES / "cylinder_array_2d.toml", ["output.vtk=false"])

@@ -25,7 +25,7 @@ own equation of state p = c0^2 (rho - rho0_phase).
   for approaching pairs; or laminar viscosity of Morris, Fox & Zhu (1997)
   a_i += sum_j m_j 2 mu_ij/(rho_i rho_j) (x_ij . grad_i W_ij)/(|x_ij|^2 + 0.01 h^2) v_ij,
   with their no-slip treatment of the tank walls: for a fluid-wall pair v_ij = beta (v_i - v_wall),
-  beta = 1 + d_wall / max(d_fluid, h/4), the distances to the wall face (Morris caps beta at 1.5; with
+  beta = 1 + d_wall / max(d_fluid, h/10), the distances to the wall face (Morris caps beta at 1.5; with
   h = 2 dx the wall layers reach 2.5 dx deep and the cap leaves the channel 7 % fast); the particles of obstacles,
   the ground and bodies each stand behind a plane of their own (the tangent plane through the nearest point of the
   surface, from their ghost nodes: :func:`sphfem.sph.boundary.surface_planes`; a moving body's planes move with it),
@@ -80,7 +80,13 @@ RIEMANN_LIMITER = 3.0  # Zhang, Hu & Adams (2017): beta = min(3 max(U_L - U_R, 0
 ARTIFICIAL = 0
 LAMINAR = 1
 BOTH = 2
-D_FLOOR = 0.25  # d_fluid >= D_FLOOR h in beta (a fluid particle rarely comes closer than dx/2)
+# d_fluid >= D_FLOOR h in beta. On a flat wall the first fluid layer stands dx/2 (0.25-0.29 h) off and no pair
+# reaches the floor. On a curved body a fluid particle stands in front of the tangent planes of the body particles
+# beside its foot point by less than its distance from the surface (by about a (1 - cos phi), phi the angle
+# between them), and a floor of h/4 capped beta for those pairs: the body slipped (a sphere of a = 4 dx in a
+# periodic array took 7.4 % too little Stokes drag, 4.1 % with h/10; a cylinder of 5 dx 2.1 %, now 0.9 %).
+# At 0.03 h beta grew without bound on the sphere (docs/validation.md, "the floor of the no-slip extrapolation").
+D_FLOOR = 0.1
 VISCOSITY: dict[str, int] = {"artificial": ARTIFICIAL, "laminar": LAMINAR, "laminar+artificial": BOTH}
 
 
