@@ -126,9 +126,9 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
                        acc, drho, gdot, shift, surf_last, surf)
 
 
-# not inlined into the drivers: as a call the CPU driver's parallel loop body stays small, and the first run of a
-# 2-D dam break compiles in 32 s instead of 53 s (2 cores), the step as fast (benchmarks: within noise)
-@nb.njit(cache=True, fastmath=FASTMATH)
+# inlined into the CPU driver: as a call (tried 2026-12-21) the first run of a 2-D dam break compiled in 32 s
+# instead of 53 s, but the 2-D tank at rest stepped 20-40 % slower on one thread (3-D at 150 k particles: within noise)
+@nb.njit(cache=True, inline="always")
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
     """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
