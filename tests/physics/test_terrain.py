@@ -129,9 +129,9 @@ def test_sloping_ground_holds_its_volume(tmp_path, slope):
         pos, volume = state.pos[ground], state.mass[ground] / state.rho[ground]
         xy = np.array([[0.3 + 0.013 * k, 0.3 + 0.007 * k] for k in range(10)])
         points = np.column_stack([xy, terrain.height(xy)]) + 0.5 * d.dx * terrain.normal(xy)
-        h = case.h_over_dx * d.dx
+        h, kid = case.h_over_dx * d.dx, KERNELS[case.physics.kernel]
         tree = cKDTree(pos)
-        sums.append(np.mean([sum(volume[j] * kernel_w(KERNELS["wendland_c2"], float(np.linalg.norm(p - pos[j])), h, 3)
+        sums.append(np.mean([sum(volume[j] * kernel_w(kid, float(np.linalg.norm(p - pos[j])), h, 3)
                                  for j in tree.query_ball_point(p, 2 * h)) for p in points]))
     assert abs(sums[1] / sums[0] - 1.0) < 0.01, sums
 
