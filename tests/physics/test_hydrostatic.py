@@ -11,10 +11,19 @@ def settled_mean(probes, name, after):
     return probes[name][sel].mean()
 
 
+# The shipped 2-D tank (hydrostatic_2d.toml) narrowed from 1 m to 0.5 m, the water still 1 m deep, its probes
+# moved with it (the floor's and the fluid's to the centre x = 0.25, the side wall's sensor to x = 0.5): half the
+# particles of the shipped tank, for the suite's time; the walls stand closer, which takes nothing off the test.
+WIDTH = 0.5
+NARROW = ("time.end=2.0", "output.vtk=false", f"tank.size=[{WIDTH}, 1.2]", f"fluid.0.max=[{WIDTH}, 1.0]",
+          f"probe.0.position=[{WIDTH / 2}, 0.01]", f"probe.1.position=[{WIDTH / 2}, 0.5]",
+          f"probe.2.position=[{WIDTH}, 0.5]", f"probe.3.position=[{WIDTH / 2}, 0.0]")
+
+
 def assert_tank_pressures(probes, after=1.5, dx=0.02, depth=1.0):
-    """The 2-D tank at rest (hydrostatic_2d.toml), averaged from ``after`` on (several acoustic periods 4H/c0 =
-    0.13 s): the fluid's pressure at the first layer and half depth within 3 %, the wall's load on the side wall
-    at half depth and on the floor within 1 %."""
+    """The 2-D tank at rest (``NARROW``), averaged from ``after`` on (several acoustic periods 4H/c0 = 0.13 s):
+    the fluid's pressure at the first layer and half depth within 3 %, the wall's load on the side wall at half
+    depth and on the floor within 1 %."""
     assert settled_mean(probes, "p_bottom", after) == pytest.approx(RHO * G * (depth - dx / 2), rel=0.03)
     assert settled_mean(probes, "p_mid", after) == pytest.approx(RHO * G * depth / 2, rel=0.03)
     assert settled_mean(probes, "p_wall_side", after) == pytest.approx(RHO * G * depth / 2, rel=0.01)
@@ -22,18 +31,19 @@ def assert_tank_pressures(probes, after=1.5, dx=0.02, depth=1.0):
 
 
 def test_hydrostatic_2d(run_case):
-    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false")
+    summary, probes, sim = run_case("hydrostatic_2d.toml", *NARROW)
     assert summary["status"] == "completed"
     depth = 1.0
-    # over the last 0.5 s; the wall's load under a sensor face (reading = "wall") measured -0.1 % and -0.0 % (the
-    # fluid's kernel pressure on the same faces reads +1.1 % and -0.3 %)
+    # over the last 0.5 s, measured in the narrowed tank: the fluid's pressure +0.35 % at the first layer and +1.2 %
+    # at half depth, the wall's load under a sensor face (reading = "wall") +0.01 % on the side wall and +0.05 % on
+    # the floor; largest speed 0.45 % of sqrt(gH) (the shipped 1 m tank: the wall's load -0.1 % and -0.0 %)
     assert_tank_pressures(probes)
     s = sim.state
     fl = s.fluid == 1
     vmax = np.linalg.norm(s.vel[fl], axis=1).max()
     assert vmax < 0.01 * np.sqrt(G * depth)
     # no fluid particle inside or beyond a wall (wall faces at x = 0, x = 1, y = 0)
-    assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < 1.0 and s.pos[fl, 1].min() > 0
+    assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < WIDTH and s.pos[fl, 1].min() > 0
     assert summary["removed_particles"] == 0
     np.testing.assert_allclose(probes["mass"], probes["mass"][0], rtol=1e-13, atol=0)
 
@@ -82,32 +92,32 @@ def test_hydrostatic_3d_on_the_body_centred_lattice(run_case):
 
 def test_hydrostatic_2d_mirror_walls(run_case):
     """The same tank with wall_pressure = 'mirror': hydrostatic within 3 %, at rest, the fluid dx/2 from the walls
-    (measured: +0.8 % at the floor, +1.2 % at half depth, max speed 0.1 % of sqrt(gH), 0.48 dx)."""
-    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false",
-                                    'physics.wall_pressure="mirror"')
+    (measured in the narrowed tank: +0.08 % at the first layer, +1.2 % at half depth, largest speed 0.73 % of
+    sqrt(gH), the fluid 0.47 dx from the side walls)."""
+    summary, probes, sim = run_case("hydrostatic_2d.toml", *NARROW, 'physics.wall_pressure="mirror"')
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
     dx, depth = 0.02, 1.0
-    assert_tank_pressures(probes)  # the wall's load measured -0.0 %, +0.1 %
+    assert_tank_pressures(probes)  # the wall's load measured +0.06 %, +0.12 %
     s = sim.state
     fl = s.fluid == 1
     assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * depth)
     # the dynamic walls keep the fluid about h off; mirror walls leave it where it started, dx/2 from the faces
-    assert s.pos[fl, 1].min() > 0.3 * dx and s.pos[fl, 0].min() > 0.3 * dx and s.pos[fl, 0].max() < 1.0 - 0.3 * dx
+    assert s.pos[fl, 1].min() > 0.3 * dx and s.pos[fl, 0].min() > 0.3 * dx and s.pos[fl, 0].max() < WIDTH - 0.3 * dx
 
 
 def test_hydrostatic_2d_wall_diffusion(run_case):
     """The tank at rest with the wall particles' density diffusion on (physics.wall_diffusion = 0.1): it keeps the
     hydrostatic state (the diffusion carries the hydrostatic correction) -- pressure within 3 %, the wall's load
-    within 1 %, at rest, nothing through the walls (measured +0.3 %, +1.1 %, -0.05 %, +0.01 %)."""
-    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false",
-                                    "physics.wall_diffusion=0.1")
+    within 1 %, at rest, nothing through the walls (measured in the narrowed tank +0.36 %, +1.2 %, +0.03 %, +0.06 %;
+    largest speed 0.24 % of sqrt(gH))."""
+    summary, probes, sim = run_case("hydrostatic_2d.toml", *NARROW, "physics.wall_diffusion=0.1")
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
     depth = 1.0
     assert_tank_pressures(probes)
     s = sim.state
     fl = s.fluid == 1
     assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * depth)
-    assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < 1.0 and s.pos[fl, 1].min() > 0
+    assert s.pos[fl, 0].min() > 0 and s.pos[fl, 0].max() < WIDTH and s.pos[fl, 1].min() > 0
 
 
 def test_tank_at_rest_without_density_diffusion(run_case):

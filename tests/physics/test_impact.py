@@ -5,7 +5,7 @@ import numpy as np
 from sphfem.results.benchmarks import buchner_metrics
 from sphfem.sph.boundary import box_ghosts, tank_ghosts
 
-from .test_hydrostatic import assert_tank_pressures
+from .test_hydrostatic import NARROW, WIDTH, assert_tank_pressures
 
 H, G, RHO = 0.6, 9.81, 1000.0
 
@@ -32,16 +32,16 @@ def test_buchner_wall_pressure_coarse(run_case):
 
 def test_hydrostatic_2d_mdbc(run_case):
     """First-order modified DBC (tank walls): hydrostatic within 3 %, at rest, the fluid dx/2 from the walls
-    (measured +0.7 % at the floor, +1.2 % at half depth, max speed 0.09 % of sqrt(gH))."""
-    summary, probes, sim = run_case("hydrostatic_2d.toml", "time.end=2.0", "output.vtk=false",
-                                    'physics.wall_pressure="mdbc"')
+    (measured in the narrowed tank: +0.44 % at the first layer, +1.3 % at half depth, largest speed 0.42 % of
+    sqrt(gH))."""
+    summary, probes, sim = run_case("hydrostatic_2d.toml", *NARROW, 'physics.wall_pressure="mdbc"')
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
     dx, depth = 0.02, 1.0
-    assert_tank_pressures(probes)  # the wall's load measured +0.0 %, +0.1 %
+    assert_tank_pressures(probes)  # the wall's load measured +0.16 %, +0.13 %
     s = sim.state
     fl = s.fluid == 1
     assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.01 * np.sqrt(G * depth)
-    assert s.pos[fl, 1].min() > 0.3 * dx and s.pos[fl, 0].min() > 0.3 * dx and s.pos[fl, 0].max() < 1.0 - 0.3 * dx
+    assert s.pos[fl, 1].min() > 0.3 * dx and s.pos[fl, 0].min() > 0.3 * dx and s.pos[fl, 0].max() < WIDTH - 0.3 * dx
 
 
 def test_ghost_nodes():
