@@ -28,6 +28,7 @@ import signal
 import subprocess
 import threading
 import time
+from functools import partial
 from pathlib import Path
 from typing import Callable
 
@@ -40,7 +41,7 @@ from .case.load import CaseError, load_case, resolved_toml
 from .case.schema import Case
 from .coupling.rigid import RigidCoupling
 from .coupling.stepping import Coupling
-from .coupling.surface import seed
+from .coupling.surface import inside_mesh, seed
 from .errors import OutputError, Unstable
 from .fem.body import SolidBody
 from .io import checkpoint
@@ -113,7 +114,8 @@ class Simulation:
             return fem + [RigidCoupling(b, p, dx, laminar) for b, p in zip(bodies, pids[len(fem):])]
 
         try:
-            self.fluid = FluidSystem(case, boundaries, couple, cuts) if case.fluid else None
+            solids = [partial(inside_mesh, b.mesh) for b in self.solids]
+            self.fluid = FluidSystem(case, boundaries, couple, cuts, solids) if case.fluid else None
         except ARITHMETIC as exc:
             raise Unstable(f"the fluid's first evaluation failed ({type(exc).__name__}: {exc}): its numbers leave "
                            "floating-point range; check the case's magnitudes (density, sound speed, gravity)") from None

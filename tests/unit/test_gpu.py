@@ -70,7 +70,8 @@ def assert_same(source, *overrides, steps=3):
     ("two_layer_still_2d.toml", []),  # two phases
     ("rain_pool_2d.toml", []),  # a source: new particles on the host
     ("inlet_channel_2d.toml", []),  # an inlet buffer
-    ("floating_box_2d.toml", ["particles.dx=0.04"]),  # a rigid body moving its particles
+    # a rigid body moving its particles; walls and body with a cover debt (their density below rho0, unfloored)
+    ("floating_box_2d.toml", ["particles.dx=0.04", "physics.dry_wall_debt=true"]),
     ("settling_disc_2d.toml", ["particles.dx=0.005"]),  # laminar: a body's no-slip planes move with it
 ])
 def test_cuda_matches_cpu_2d(case, overrides):

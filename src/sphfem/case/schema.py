@@ -292,6 +292,11 @@ class Physics(Section):
         "particles; without it a wall particle keeps the density an impact gave it. An option under test: at 0.1 "
         "the run-up sheet of the Buchner dam break stays on the wall, but the wall's load after the impact reads "
         "lower (docs/validation.md)", "", ge=0.0, le=1.0)
+    dry_wall_debt: bool = _f(
+        False, "dynamic walls only: each wall particle starts below its hydrostatic density by the fluid cover it "
+        "lacks at the start, so that a wall the flow wets later holds it dx/2 off as a wall wet from the start does "
+        "(the flow otherwise rides about h above a dry floor); an option under test: it brings SPHERIC Test 2's "
+        "gauges and P1 onto the experiment but slows thin fronts on dry floors (docs/validation.md)")
     background_pressure: float = _f(
         0.0, "a uniform pressure added to every particle's in the momentum equation (Morris et al. 1997), for a "
         "fluid that fills a closed or periodic box: there the pressure of slow viscous flow swings about zero, and "
@@ -484,6 +489,9 @@ class Case(Section):
         if self.particles is not None and self.particles.lattice == "bcc" and d != 3:
             raise ValueError(f"particles.lattice = 'bcc': only in a 3-D case (dim = {d}; in 2-D the square lattice "
                              "is stable at the default h/dx = 2)")
+        if self.physics.dry_wall_debt and self.physics.wall_pressure != "dynamic":
+            raise ValueError(f"physics.dry_wall_debt = true: only with wall_pressure = 'dynamic' (not "
+                             f"{self.physics.wall_pressure!r}, whose walls take their pressure from the fluid)")
         for section in ("particles", "tank"):
             if (self.fluid or self.body) and getattr(self, section) is None:
                 raise ValueError(f"{section}: missing section (needed with [[fluid]] and [[body]])")

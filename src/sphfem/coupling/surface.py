@@ -62,6 +62,15 @@ def locate(mesh: Mesh, points: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarr
     return elem, xi
 
 
+def inside_mesh(mesh: Mesh, points: np.ndarray) -> np.ndarray:
+    """Which points (n, dim) lie inside the mesh (in one of its elements); those outside its bounding box are
+    not searched."""
+    inside = np.all((points >= mesh.points.min(axis=0)) & (points <= mesh.points.max(axis=0)), axis=1)
+    if inside.any():
+        inside[inside] = locate(mesh, points[inside])[0] >= 0
+    return inside
+
+
 def surface_samples(mesh: Mesh, spacing: float) -> np.ndarray:
     """Dense points (n, dim) on the mesh boundary, at most ``spacing`` / 8 apart along each facet edge."""
     facets = boundary_facets(mesh)[:, : mesh.dim]

@@ -6,6 +6,19 @@ dynamic (default)
     fluid stands off the wall by about h, where the pressures balance: under gravity, a thin viscous layer then
     rides on that gap, out of reach of most wall particles, and slips; and the wall makes pressure of its own
     when the fluid strikes it.
+
+    With ``physics.dry_wall_debt``, a wall particle that is dry at the start owes the fluid cover it will be
+    given (:func:`cover_debt`). With its velocity zero, a wall particle's continuity is
+    d rho_b / dt = rho_b d C_b / dt, C_b = sum_f V_f W_bf the fluid's kernel cover of it: its density is a
+    function of that cover, the hydrostatic one at the cover it had at the start. A wall wetted during the run
+    gains density as the fluid arrives over it, compressed or not, and pushes the flow off until the cover stays
+    small: the flowing layer rides 1.9-2.2 dx above a floor that was dry at the start, against 0.43-0.47 dx where
+    the water stood from the start (docs/validation.md). With the debt each wall particle starts rho0 C_open below
+    its hydrostatic density, C_open the cover that the tank's fluid lattice gives it where no fluid stands at the
+    start (:func:`sphfem.sph.system.open_lattice`): its density comes back to the hydrostatic one when the fluid
+    has filled the lattice beside it, and it pushes only on fluid pressed closer. Its stored density then lies
+    below rho0 while it is dry; the equation of state and the pair terms read it as rho0 there
+    (:mod:`sphfem.sph.terms`), and the second half kick does not floor it (:mod:`sphfem.sph.system`).
 mirror
     After the modified DBC of English et al. (2022), at zeroth order, tank walls only: each tank-wall particle
     takes the pressure the fluid has at its mirror image (ghost node) in the tank (a Shepard kernel average;
@@ -36,10 +49,36 @@ import numpy as np
 from ..geometry.lattice import n_tank_faces
 from .eos import density_at_pressure
 from .interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
+from .neighbours import CellList, Grid
 
 WALL_PRESSURE = ("dynamic", "mirror", "mdbc")
 MIN_FLUID = 0.1  # kernel volume fraction of fluid at the ghost below which the wall sees no fluid
 DET_LIMIT = 1e-3  # |det| of the corrected-interpolation moments below which mdbc falls back to zeroth order
+
+
+def cover_debt(walls: np.ndarray, open_points: np.ndarray, volume: float, kernel: int, h: float, dim: int,
+               size, periodic) -> np.ndarray:
+    """The fluid cover each boundary particle (``walls`` (n, dim)) lacks at the start: sum_a V W(x_b - x_a) over
+    the ``open_points`` (m, dim) of the fluid's lattice that no fluid holds (each of ``volume``), periodic axes
+    of the tank ``size`` wrapped."""
+    debt = np.zeros(len(walls))
+    if not len(open_points) or not len(walls):
+        return debt
+    per = np.asarray(periodic, bool)
+    both = np.concatenate([walls, open_points])
+    lo = np.where(per, 0.0, both.min(axis=0) - 2.0 * h)
+    hi = np.where(per, np.asarray(size, float), both.max(axis=0) + 2.0 * h)
+    grid = Grid.covering(lo, hi, 2.0 * h, dim, per)
+    cells = CellList(grid)
+    pts = np.zeros((len(open_points), 3))
+    pts[:, :dim] = open_points
+    pts = pts[cells.sort(pts)]
+    at = np.zeros((len(walls), 3))
+    at[:, :dim] = walls
+    n = len(pts)
+    kernel_sums(at, pts, np.ones(n), np.full(n, volume), np.zeros((n, 1)), np.ones(n, np.uint8), cells.offsets,
+                grid.args, kernel, h, dim, debt, np.zeros((len(walls), 1)), NO_MOMENTS, NO_GRAD)
+    return debt
 
 
 def tank_ghosts(x: np.ndarray, size, mirrored: np.ndarray, dim: int) -> np.ndarray:

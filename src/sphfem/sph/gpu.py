@@ -343,20 +343,22 @@ def _launch(name: str, n: int, *args) -> None:
 class DeviceFluid:
     """The fluid's particle arrays on the GPU, their cell sort and which copy (device or host) is current.
 
-    ``grid``: the cell grid's :class:`sphfem.sph.neighbours.GridArgs`; ``rho0`` (n_phases + 1,) kg/m^3;
+    ``grid``: the cell grid's :class:`sphfem.sph.neighbours.GridArgs`; ``rho0`` (n_phases + 1,) kg/m^3 and
+    ``kick_rho0`` the densities the second half kick floors the walls at (default ``rho0``: ``FluidSystem``);
     ``faces`` (n_faces, 4) the planes of the no-slip term (tank faces, then the
     particles' own: :meth:`set_faces` after the movers moved theirs); ``lo``, ``hi`` (3,) m the box a fluid particle is
     removed outside of, ``periodic`` (3,) uint8 its periodic axes.
     """
 
     def __init__(self, grid: GridArgs, rho0: np.ndarray, faces: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                 periodic: np.ndarray, guard: np.ndarray):
+                 periodic: np.ndarray, guard: np.ndarray, kick_rho0: np.ndarray | None = None):
         problem = unavailable()
         if problem is not None:
             raise RuntimeError(problem)
         self.n_cells = int(np.prod(grid.dims))
         self.grid = GridArgs(*(cuda.to_device(np.ascontiguousarray(a)) for a in grid))
         self.rho0 = cuda.to_device(np.ascontiguousarray(rho0))
+        self.kick_rho0 = cuda.to_device(np.ascontiguousarray(rho0 if kick_rho0 is None else kick_rho0))
         self.faces = cuda.to_device(np.ascontiguousarray(faces, dtype=np.float64))
         self.limits = tuple(cuda.to_device(np.ascontiguousarray(v)) for v in (lo, hi, periodic, guard))
         self.offsets = cuda.device_array(self.n_cells + 1, dtype=np.int64)
@@ -509,7 +511,7 @@ class DeviceFluid:
         """Second half kick; the largest |v|^2 and |a|^2 of the fluid particles."""
         a = self.a
         _launch("fill", 2, self._small, 0.0)
-        _launch("kick", self.n, a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], dt, self.rho0,
+        _launch("kick", self.n, a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], dt, self.kick_rho0,
                 self._small)
         v2, a2 = self._small.copy_to_host()
         return float(v2), float(a2)

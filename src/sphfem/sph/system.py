@@ -30,7 +30,7 @@ from ..geometry.lattice import (
 from ..geometry.shapes import obstacle_bounds, obstacle_depth, obstacle_ghosts, obstacle_shell, outside_obstacles
 from ..geometry.terrain import depth_below, floor_particles, layer_base, layer_pressure, load_terrain
 from ..state import BOUNDARY, FLUID, LID, WALLS, Particles
-from .boundary import WallPressure, box_ghosts, guard_table, surface_planes
+from .boundary import WallPressure, box_ghosts, cover_debt, guard_table, surface_planes
 from .eos import EOS, density_at_pressure, pressures
 from .integrator import BAD_DENSITY, GUARDED, KEEP, NON_FINITE, OUT_OF_DOMAIN, continuity_velocity, kick, kick_drift, stable_dt
 from .kernels import KERNELS, kernel_w
@@ -177,6 +177,29 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     return air
 
 
+def open_lattice(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, solids, up: np.ndarray, gap: float,
+                 half: float, reach: float) -> np.ndarray:
+    """The points of the tank's fluid lattice within ``reach`` of a boundary particle (``xb``) that no fluid
+    holds at the start: inside the tank, clear of every solid (obstacles, bodies' ``cut_trees``, the terrain, and
+    ``solids``: functions telling which points lie inside an FEM body), at least dx/2 from every boundary
+    particle, and in no fluid block's region (:func:`in_block`; a packed fluid does not stand on the lattice) nor
+    within dx/2 of a fluid point (``xf``). Fluid that reaches a wall later fills them
+    (:func:`sphfem.sph.boundary.cover_debt`)."""
+    dx, dim = case.particles.dx, case.dim
+    pts = fluid_box(np.zeros(dim), case.tank.size, dx, tank_lattice(case))
+    near = cKDTree(xb).query(pts, distance_upper_bound=reach)[0]
+    pts = pts[(near < reach) & (near >= 0.5 * dx * (1.0 - 1e-9))]
+    for b in case.fluid:
+        pts = pts[~in_block(b, pts, terrain, up, dx, gap, half)]
+    pts = pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx)]
+    for inside in solids:
+        if len(pts):
+            pts = pts[~inside(pts)]
+    if len(pts) and len(xf):
+        pts = pts[cKDTree(xf).query(pts)[0] >= 0.5 * dx * (1.0 - 1e-9)]
+    return pts
+
+
 def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, up: np.ndarray):
     """The fluid points (n, dim) packed for ``particles.relax`` iterations against the boundary particles ``xb``
     and the air (:mod:`sphfem.sph.packing`); and the RMS residual h |sum_j V_j grad W_ij| before and after."""
@@ -234,7 +257,7 @@ def _unit_gradient(f, x: np.ndarray, e: float) -> np.ndarray:
     return g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-300)
 
 
-def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=()) -> tuple[Particles, Derived]:
+def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(), solids=()) -> tuple[Particles, Derived]:
     """Lattices for fluid, tank walls and obstacles, with the hydrostatic initial density.
 
     ``extra``: more boundary particles as (points (n, dim), body id), appended last in that order (the
@@ -243,6 +266,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     particles (m, dim)): the fluid keeps the lattice points outside the surface and at least dx/2 from the
     particles. (A cut dx/2 outside a curved surface leaves the fluid on average dx off it while the body's outer
     particles lie dx/2 inside: a held disc then takes 2.7-7.6 % too much buoyancy; docs/validation.md.)
+    ``solids``: functions of points (n, dim) telling which lie inside an FEM body, whose ``extra`` particles fill
+    only its outer layers (for the dynamic walls' cover debt, :func:`sphfem.sph.boundary.cover_debt`).
     """
     dim = case.dim
     dx = case.particles.dx
@@ -329,6 +354,10 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     p_b = (hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx, g[:dim])
            + layer_pressure(terrain, xb, layer_blocks, g_down, (layers + 0.5) * dx, dx, gap))
     rho_b = np.maximum(density_at_pressure(eid, p_b, ph.rho0, c0, ph.gamma), ph.rho0)
+    if ph.dry_wall_debt:  # the cover the fluid that reaches a wall later will give it (sph.boundary)
+        h = case.h_over_dx * dx
+        open_pts = open_lattice(case, xf, xb, terrain, cut_trees, solids, up, gap, half, 2.0 * h)
+        rho_b -= ph.rho0 * cover_debt(xb, open_pts, volume, KERNELS[ph.kernel], h, dim, size, periodic)
 
     n = xf.shape[0] + xb.shape[0]
     n_b = xb.shape[0]
@@ -358,6 +387,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         surf=np.zeros(n, np.uint8),
     )
     pressures(eid, state.rho, state.phase, rho0, c0, ph.gamma, state.p)
+    wall = state.fluid == BOUNDARY
+    state.p[wall] = np.maximum(state.p[wall], 0.0)  # a wall particle below rho0 (its cover debt) has pressure 0
     if case.tank.lid_velocity is not None:
         state.vel[state.body == LID, :dim] = case.tank.lid_velocity
     h = case.h_over_dx * dx
@@ -385,15 +416,16 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
 class FluidSystem:
     """Weakly compressible SPH fluid with dynamic boundary particles, built from a validated :class:`Case`."""
 
-    def __init__(self, case: Case, boundaries=(), movers=None, cuts=()):
+    def __init__(self, case: Case, boundaries=(), movers=None, cuts=(), solids=()):
         """``boundaries``: sets of boundary particles that another system moves, (points (n, dim), body id) each
         (the surfaces of FEM bodies); ``movers(pids)``, given each set's particle ids, returns the objects that move
         them (:class:`sphfem.coupling.stepping.Coupling`): the fluid asks them only to ``locate`` their particles
         after a sort, to ``move_particles`` onto their body at the start, and (mDBC) for ``ghosts``. ``cuts``: the
-        depth functions of bodies the fluid is cut from (:func:`build_particles`)."""
+        depth functions of bodies the fluid is cut from; ``solids``: which points lie inside each FEM body
+        (:func:`build_particles`)."""
         self.case = case
         self._gpu = None  # the particles on the GPU (compute.device = 'cuda'), after the first rates
-        self.state, self.derived = build_particles(case, list(boundaries), cuts)
+        self.state, self.derived = build_particles(case, list(boundaries), cuts, solids)
         first = self.state.n - sum(len(points) for points, _ in boundaries)
         pids = []
         for points, _ in boundaries:
@@ -416,12 +448,18 @@ class FluidSystem:
             wall_delta=ph.wall_diffusion,
             wetting=ph.viscosity != "artificial" and bool(case.body),  # rigid bodies' full viscous stress
             p_back=ph.background_pressure,
+            wall_debt=ph.dry_wall_debt,
         )
         self._surf = np.zeros(self.state.n, np.uint8)
         self._vcon = np.zeros((self.state.n, 3))  # the continuity equation's velocities (scratch of _rates)
         self._eos = EOS[ph.eos]
         self.materials = resolve_materials(case)
         self._rho0, self._law, self._law_prm = phase_tables(self.materials, ph.rho0)
+        # the second half kick floors a wall particle's density at rho0 (the last entry, the walls' phase), except
+        # where the walls carry a cover debt (build_particles), which their density below rho0 holds
+        self._kick_rho0 = self._rho0.copy()
+        if ph.dry_wall_debt:
+            self._kick_rho0[-1] = 0.0
         laminar = ph.viscosity != "artificial"
         used = used_phases(case)
         self._nu = max(self.materials[k].mu0 / self.materials[k].rho0 for k in used) if laminar else 0.0
@@ -482,7 +520,7 @@ class FluidSystem:
             from .gpu import DeviceFluid
 
             self._gpu = DeviceFluid(self._grid_args, self._rho0, self._faces, d.domain_lo, self._limit_hi, d.periodic,
-                                    self._guard)
+                                    self._guard, self._kick_rho0)
             # the couplings' particles in a compact host copy, in a fixed order (their ids never change)
             pids = np.concatenate([c.pids for c in self.movers]) if self.movers else np.zeros(0, np.int64)
             self._gpu.set_movers(pids, self._next_pid)
@@ -609,7 +647,7 @@ class FluidSystem:
 
     def _maxima_after_kick(self, dt: float) -> tuple[float, float]:
         s = self.state
-        kick(s.vel, s.acc, s.rho, s.drho, s.fluid, s.phase, dt, self._rho0, self.n_chunks, self._vmax2, self._amax2)
+        kick(s.vel, s.acc, s.rho, s.drho, s.fluid, s.phase, dt, self._kick_rho0, self.n_chunks, self._vmax2, self._amax2)
         return math.sqrt(float(np.max(self._vmax2))), math.sqrt(float(np.max(self._amax2)))
 
     def _remove_flagged(self, flag: np.ndarray, t: float) -> None:

@@ -114,6 +114,7 @@ class PairParams(NamedTuple):
     wall_delta: float = 0.0  # density diffusion of the dynamic boundary particles towards the fluid (0: off)
     wetting: bool = False  # give boundary particles the viscosity of the fluid wetting them (turning bodies, laminar)
     p_back: float = 0.0  # background pressure added to every particle's in the momentum equation (Pa)
+    wall_debt: bool = False  # dynamic walls with a cover debt: a wall particle's density below rho0 reads as rho0
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -162,10 +163,12 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
     uci, vci, wci = vcon[i, 0], vcon[i, 1], vcon[i, 2]
-    rhoi = rho[i]
     pi = p[i]
     fi = fluid[i]
     ki = phase[i]
+    rhoi = rho[i]
+    if fi == 0 and prm.wall_debt and rhoi < rho0[ki]:  # a wall's density below rho0 is its cover debt
+        rhoi = rho0[ki]
     hyd = rho0[ki] * inv_c2
     cx, cy, cz = cell_of(xi, yi, zi, g)
     laminar = prm.viscosity != ARTIFICIAL
@@ -224,6 +227,8 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
             dw = wi - vel[j, 2]
             vdotr = du * dx + dv * dy + dw * dz
             rhoj = rho[j]
+            if fj == 0 and prm.wall_debt and rhoj < rho0[phase[j]]:
+                rhoj = rho0[phase[j]]
             mj = mass[j]
             vj = mj / rhoj
             cont += vj * ((uci - vcon[j, 0]) * dx + (vci - vcon[j, 1]) * dy + (wci - vcon[j, 2]) * dz) * f
