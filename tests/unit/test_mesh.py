@@ -63,3 +63,13 @@ def test_folded_file_mesh_is_not_silently_repaired(tmp_path):
         M.check_mesh(M.read(tmp_path / "m.vtu"))
     meshio.write(tmp_path / "cw.vtu", meshio.Mesh(pts, [("triangle", np.array([[0, 2, 1], [0, 3, 2]]))]))
     M.check_mesh(M.read(tmp_path / "cw.vtu"))  # clockwise throughout: flipped consistently, fine
+
+
+def test_inside_mesh_tells_the_points_in_an_l_shaped_body():
+    """inside_mesh (the dynamic walls' cover debt leaves an FEM body's inside out of the open lattice): an L of
+    triangles holds the points in its two arms and not those in the notch or outside its bounding box."""
+    from sphfem.coupling.surface import inside_mesh
+
+    body = M.polygon([[0.0, 0.0], [0.2, 0.0], [0.2, 0.1], [0.1, 0.1], [0.1, 0.2], [0.0, 0.2]], 0.02)
+    pts = np.array([[0.05, 0.05], [0.15, 0.05], [0.05, 0.15], [0.15, 0.15], [0.3, 0.05], [-0.01, 0.1]])
+    np.testing.assert_array_equal(inside_mesh(body, pts), [True, True, True, False, False, False])
