@@ -354,8 +354,8 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     p_b = (hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx, g[:dim])
            + layer_pressure(terrain, xb, layer_blocks, g_down, (layers + 0.5) * dx, dx, gap))
     rho_b = np.maximum(density_at_pressure(eid, p_b, ph.rho0, c0, ph.gamma), ph.rho0)
+    h = case.h_over_dx * dx
     if ph.dry_wall_debt:  # the cover the fluid that reaches a wall later will give it (sph.boundary)
-        h = case.h_over_dx * dx
         open_pts = open_lattice(case, xf, xb, terrain, cut_trees, solids, up, gap, half, 2.0 * h)
         rho_b -= ph.rho0 * cover_debt(xb, open_pts, volume, KERNELS[ph.kernel], h, dim, size, periodic)
 
@@ -391,7 +391,6 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     state.p[wall] = np.maximum(state.p[wall], 0.0)  # a wall particle below rho0 (its cover debt) has pressure 0
     if case.tank.lid_velocity is not None:
         state.vel[state.body == LID, :dim] = case.tank.lid_velocity
-    h = case.h_over_dx * dx
     pad = (layers + 1) * dx + 2.0 * h
     lo = np.zeros(3)
     hi = np.zeros(3)
