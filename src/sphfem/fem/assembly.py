@@ -77,32 +77,25 @@ def _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work):
     return jm
 
 
-CHUNK = 32  # elements per task of element_forces
-
-
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def element_forces(cells, dndx, wdet, u, mat, lam, mu, fe, jmin):
     """fe (ne, nodes, dim): internal force of each element; jmin (ne,): smallest det F (inversion check)."""
-    ne = dndx.shape[0]
-    for c in nb.prange((ne + CHUNK - 1) // CHUNK):
-        _element_forces_run(c * CHUNK, min(ne, (c + 1) * CHUNK), cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
+    dim = dndx.shape[3]
+    for e in nb.prange(dndx.shape[0]):
+        F = np.empty((dim, dim))
+        P = np.empty((dim, dim))
+        work = np.empty((dim, dim))
+        jmin[e] = _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def element_forces_serial(cells, dndx, wdet, u, mat, lam, mu, fe, jmin):
     """:func:`element_forces` in one thread: for the many small passes of FEM sub-cycling."""
-    _element_forces_run(0, dndx.shape[0], cells, dndx, wdet, u, mat, lam, mu, fe, jmin)
-
-
-# elements e0 <= e < e1; a serial run under element_forces' small parallel loop, for a shorter compile
-# (sphfem.sph.terms.compute_rates); error_model="numpy" as in a parallel loop
-@nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _element_forces_run(e0, e1, cells, dndx, wdet, u, mat, lam, mu, fe, jmin):
     dim = dndx.shape[3]
     F = np.empty((dim, dim))
     P = np.empty((dim, dim))
     work = np.empty((dim, dim))
-    for e in range(e0, e1):
+    for e in range(dndx.shape[0]):
         jmin[e] = _element_force(e, cells, dndx, wdet, u, mat, lam, mu, fe, F, P, work)
 
 

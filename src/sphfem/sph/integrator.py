@@ -47,26 +47,12 @@ def _finite(x: float) -> bool:
     return x > -1e300 and x < 1e300
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard, rho_lo,
                rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
     """First half kick, drift, density half kick and equation of state of every particle (the CPU driver of
     :func:`particle_kick_drift`; the CUDA driver is :mod:`sphfem.sph.gpu`)."""
-    n = pos.shape[0]
-    for c in nb.prange((n + CHUNK - 1) // CHUNK):
-        _kick_drift_run(c * CHUNK, min(n, (c + 1) * CHUNK), pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0,
-                        c0, gamma, lo, hi, periodic, guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf,
-                        surface_floor)
-
-
-CHUNK = 64  # particles per task of kick_drift
-
-
-# a serial run under a small parallel loop, as sphfem.sph.terms.compute_rates: half the compile time
-@nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _kick_drift_run(i0, i1, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
-                    guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
-    for i in range(i0, i1):
+    for i in nb.prange(pos.shape[0]):
         particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
                             guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
 

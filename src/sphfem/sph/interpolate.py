@@ -14,9 +14,6 @@ NO_MOMENTS = np.zeros((0, 4, 4))  # kernel_sums without the first-order moments
 NO_GRAD = np.zeros((0, 1, 3))
 
 
-CHUNK = 64  # points per task of the parallel drivers
-
-
 @nb.njit(cache=True, parallel=True)
 def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, wsum, fsum, moments, fgrad):
     """For each point x: wsum = sum_j V_j W(x - x_j), fsum[:, c] = sum_j V_j f_jc W(x - x_j) over fluid particles j.
@@ -29,21 +26,10 @@ def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, 
     moments[k] = [[sum V W, sum V d_j W], [sum V grad W, sum V grad W (x) d_j]] (rows: value, then d/dx_a) and
     ``fgrad`` (n_points, n_fields, 3) = sum_j V_j f_jc grad W: then moments[k] [f, grad f] = [fsum, fgrad].
     """
-    n = points.shape[0]
-    for c in nb.prange((n + CHUNK - 1) // CHUNK):
-        _kernel_sums_run(c * CHUNK, min(n, (c + 1) * CHUNK), points, pos, rho, mass, fields, fluid, offsets, g, kid,
-                         h, dim, wsum, fsum, moments, fgrad)
-
-
-# a serial run of points under a small parallel loop: numba's parfor passes over the whole body took 12 s to
-# compile; error_model="numpy" as in the parallel loop (sphfem.sph.terms.compute_rates)
-@nb.njit(cache=True, error_model="numpy")
-def _kernel_sums_run(lo, hi, points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, wsum, fsum, moments,
-                     fgrad):
     nf = fields.shape[1]
     supp2 = 4.0 * h * h
     first = moments.shape[0] > 0
-    for k in range(lo, hi):
+    for k in nb.prange(points.shape[0]):
         x, y, z = points[k, 0], points[k, 1], points[k, 2]
         cx, cy, cz = cell_of(x, y, z, g)
         ws = 0.0

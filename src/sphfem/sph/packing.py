@@ -39,19 +39,8 @@ STEP_MAX = 0.1  # longest move in one iteration, in dx
 def kernel_sum_gradient(pos, mobile, offsets, g, h, dim, vol, out):
     """sum_j V_j grad_i W_ij (Wendland C2) for every cell-sorted particle i with ``mobile[i]``, over all j != i
     within 2h; 0 for the others. Writes ``out`` (n, 3), 1/m."""
-    n = pos.shape[0]
-    for c in nb.prange((n + CHUNK - 1) // CHUNK):
-        _gradient_run(c * CHUNK, min(n, (c + 1) * CHUNK), pos, mobile, offsets, g, h, dim, vol, out)
-
-
-CHUNK = 64  # particles per task of kernel_sum_gradient
-
-
-# a serial run under a small parallel loop, as sphfem.sph.terms.compute_rates: a shorter compile
-@nb.njit(cache=True, error_model="numpy")
-def _gradient_run(i0, i1, pos, mobile, offsets, g, h, dim, vol, out):
     r2max = 4.0 * h * h
-    for i in range(i0, i1):
+    for i in nb.prange(pos.shape[0]):
         s0 = 0.0
         s1 = 0.0
         s2 = 0.0

@@ -117,33 +117,25 @@ class PairParams(NamedTuple):
     wall_debt: bool = False  # dynamic walls with a cover debt: a wall particle's density below rho0 reads as rho0
 
 
-RATES_CHUNK = 64  # particles per task of the CPU driver
-
-
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                   drho, gdot, shift, surf_last, surf):
-    """The CPU driver of :func:`particle_rates`: every particle, in parallel, in runs of :data:`RATES_CHUNK`
-    (the CUDA driver is :mod:`sphfem.sph.gpu`)."""
-    n = pos.shape[0]
-    for c in nb.prange((n + RATES_CHUNK - 1) // RATES_CHUNK):
-        _rates_run(c * RATES_CHUNK, min(n, (c + 1) * RATES_CHUNK), pos, vel, vcon, rho, mass, p, fluid, phase, rho0,
-                   face, faces, mu, offsets, wet, g, prm, acc, drho, gdot, shift, surf_last, surf)
-
-
-# Compile time. The pair body inlined straight into the parallel loop took numba's parfor passes 58 s to compile
-# (a 2-D dam break's first run, 2 cores); in this serial run they see only the call, and the whole pass compiles in
-# 22-26 s. The pair body stays inlined here: called per particle it stepped 10-15 % slower (the 2-D tank at rest,
-# one thread). error_model="numpy" (no zero-division checks) is what the parallel loop compiled with: with
-# numba's default "python" model the run stepped 20-25 % slower (2026-12-21).
-@nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _rates_run(lo, hi, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
-               drho, gdot, shift, surf_last, surf):
-    for i in range(lo, hi):
+    """The CPU driver of :func:`particle_rates`: every particle, in parallel (the CUDA driver is
+    :mod:`sphfem.sph.gpu`)."""
+    for i in nb.prange(pos.shape[0]):
         particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm,
                        acc, drho, gdot, shift, surf_last, surf)
 
 
+# Inlined into the CPU driver's parallel loop, whose parfor passes take 58 s to compile it (a 2-D dam break's first
+# run, 2 cores; most of a cold start). Tried and reverted (2026-12-21), each timed against this loop in one process
+# (the 2-D tank at rest, one thread, medians of 30 alternated rounds):
+# - a call per particle: compile 32 s, steps 20-40 % slower;
+# - runs of 64 particles in a serial njit under a small parallel loop, the body inlined there (error_model="numpy"
+#   and noalias, as a parfor body has): compile 24 s, the pass 8-27 % slower (3-D, 2 threads: 2 % faster); the same
+#   for kernel_sums: 35 % slower;
+# - the same with the body LLVM-inlined (forceinline) instead of numba-inlined: compile 15 s, 19 % slower.
+# So the body stays in the parallel loop.
 @nb.njit(cache=True, inline="always")
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
