@@ -1,4 +1,6 @@
+import io
 import os
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +21,16 @@ REFERENCE = ROOT / "src" / "sphfem" / "reference"
 def read_probes(path: Path) -> dict[str, np.ndarray]:
     data = np.genfromtxt(path, delimiter=",", names=True)
     return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
+
+
+def cli_in_process(*args: str) -> tuple[int, str]:
+    """``sphfem ARGS`` called in this process (no interpreter start-up): the exit status and what went to stderr."""
+    from sphfem.cli import main
+
+    err, out = io.StringIO(), io.StringIO()
+    with redirect_stderr(err), redirect_stdout(out):
+        rc = main(list(args))
+    return rc, err.getvalue()
 
 
 @pytest.fixture

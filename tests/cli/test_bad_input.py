@@ -6,6 +6,8 @@ import textwrap
 
 import pytest
 
+from tests.conftest import cli_in_process
+
 GOOD = textwrap.dedent(
     """
     dim = 2
@@ -129,14 +131,16 @@ def run_cli(*args, cwd=None):
 
 @pytest.mark.parametrize("name", list(BAD))
 def test_bad_case_gives_one_line_and_status_2(tmp_path, name):
+    """``sphfem check`` called in this process (an interpreter's start-up per case cost the suite a minute; the
+    tests below run the command itself)."""
     text, expected = BAD[name]
     path = tmp_path / "case.toml"
     path.write_text(text)
-    res = run_cli("check", str(path))
-    assert res.returncode == 2, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1, res.stderr
-    assert "Traceback" not in res.stderr
+    rc, err = cli_in_process("check", str(path))
+    assert rc == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
     assert lines[0].startswith("sphfem: error: ")
     assert expected in lines[0]
 

@@ -8,13 +8,11 @@ accepts must also `run` for 3 steps with exit 0, 2 or 3. The seed is fixed: the 
 """
 
 import copy
-import io
 import math
 import tempfile
 import textwrap
 import tomllib
 import typing
-from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import pytest
@@ -26,7 +24,7 @@ from pydantic import BaseModel
 from sphfem.budget import particle_count
 from sphfem.case import load_case
 from sphfem.case.schema import Case
-from sphfem.cli import main
+from tests.conftest import cli_in_process as cli
 
 SOLID = """
 [[solid]]
@@ -250,13 +248,6 @@ def documents(draw):
         else:
             _set(doc, path, copy.deepcopy(draw(typed(annotation) if action == "typed" else HOSTILE)))
     return tomli_w.dumps(doc).encode()
-
-
-def cli(*args) -> tuple[int, str]:
-    err, out = io.StringIO(), io.StringIO()
-    with redirect_stderr(err), redirect_stdout(out):
-        rc = main(list(args))
-    return rc, err.getvalue()
 
 
 def assert_clean(rc, err, allowed, what):
