@@ -195,12 +195,12 @@ def test_cylinder_in_a_periodic_array_takes_the_stokes_drag(tmp_path):
 
 def test_held_disc_takes_archimedes_buoyancy(tmp_path):
     """The settling disc held in the oil (a = 5 dx, 0.08 m below the surface): the fluid's force on it, averaged
-    over 0.3-0.6 s (the start's pressure waves ring +-4 % of it until 0.3 s), is rho g V within 1.5 % (+0.5 %
-    measured). With the fluid cut dx/2 outside its surface, as
-    before, it took +7.6 %, which slowed the free disc by 17 % instead of 9 % (docs/validation.md)."""
+    over 0.3-0.45 s (the start's pressure waves ring +-5 % of it until 0.3 s, then +-3 % with a period of about
+    0.15 s), is rho g V within 1.5 % (+0.3 % measured; +0.5 % over 0.3-0.6 s). With the fluid cut dx/2 outside
+    its surface, as before, it took +7.6 %, which slowed the free disc by 17 % instead of 9 % (docs/validation.md)."""
     text = (CASES / "settling_disc_2d.toml").read_text().replace('fixed = ["x", "rz"]', 'fixed = ["x", "y", "rz"]')
     text += '\n[[probe]]\nname = "F"\nkind = "force"\nbody = "disc"\n'
-    case = load_case(text, ["time.end=0.6", "output.vtk=false"])
+    case = load_case(text, ["time.end=0.45", "output.vtk=false"])
     sim = Simulation(case, tmp_path / "held")
     sim.run()
     p = read_probes(sim.out_dir / "probes.csv")

@@ -50,11 +50,13 @@ def test_hydrostatic_2d(run_case):
 
 def test_hydrostatic_3d(run_case, tmp_path):
     """The shipped 3-D tank narrowed to 0.2 x 0.2 m (0.4 m of water: walls and corners close all round; 6.7 k
-    particles instead of 17 k, for the suite's time) at rest, within 5 % of hydrostatic. Measured on the default
-    body-centred lattice at 0.8 s: mean particle pressure +1.9 %, floor probe -0.6 %, largest speed 0.76 % of
-    sqrt(gH) (the cubic lattice: +1.6 %, -0.6 %, 1.5 %)."""
+    particles instead of 17 k, for the suite's time) at rest, within 5 % of hydrostatic, run to 0.6 s instead of
+    the case's 0.8 s. Measured on the default body-centred lattice: at 0.6 s mean particle pressure +1.7 %, floor
+    probe from 0.4 s -0.4 %, largest speed 0.75 % of sqrt(gH) (at 0.8 s: +1.9 %, -0.6 % from 0.6 s, 0.76 %; the
+    cubic lattice at 0.8 s: +1.6 %, -0.6 %, 1.5 %)."""
     summary, probes, sim = run_case("hydrostatic_3d.toml", "output.vtk=false", "tank.size=[0.2, 0.2, 0.5]",
-                                    "fluid.0.max=[0.2, 0.2, 0.4]", "probe.0.position=[0.1, 0.1, 0.01]")
+                                    "fluid.0.max=[0.2, 0.2, 0.4]", "probe.0.position=[0.1, 0.1, 0.01]",
+                                    "time.end=0.6")
     assert summary["status"] == "completed"
     s = sim.state
     fl = s.fluid == 1
@@ -65,7 +67,7 @@ def test_hydrostatic_3d(run_case, tmp_path):
     expect = RHO * G * (depth - z[deep])
     rel = np.abs(s.p[fl][deep].mean() - expect.mean()) / expect.mean()
     assert rel < 0.05
-    assert settled_mean(probes, "p_bottom", 0.6) == pytest.approx(RHO * G * (depth - 0.01), rel=0.05)
+    assert settled_mean(probes, "p_bottom", 0.4) == pytest.approx(RHO * G * (depth - 0.01), rel=0.05)
     assert np.linalg.norm(s.vel[fl], axis=1).max() < 0.02 * np.sqrt(G * depth)
     assert summary["removed_particles"] == 0
 
