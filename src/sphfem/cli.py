@@ -101,6 +101,14 @@ def _run(sim, out: Path, quiet: bool) -> int:
     return 0
 
 
+def _say_if_compiling() -> None:
+    from .sph.terms import pair_pass_compiled
+
+    if not pair_pass_compiled():
+        print("sphfem: compiling the kernels for this machine (the first run after an install or an upgrade: about "
+              "a minute on 2 cores; later runs load them from numba's cache)", file=sys.stderr)
+
+
 def _with_device(args) -> list[str]:
     """The --set overrides, with --device as compute.device."""
     return args.set + ([f'compute.device="{args.device}"'] if args.device else [])
@@ -115,6 +123,7 @@ def cmd_run(args) -> int:
     if args.resume:
         if args.overwrite:
             return _err("--resume and --overwrite: choose one")
+        _say_if_compiling()
         sim = Simulation.resume(out, case=case)
         print(f"sphfem: {case.title}: resuming {out} at t = {sim.t:.6g} s (step {sim.steps})", file=sys.stderr)
         return _run(sim, out, args.quiet)
@@ -122,6 +131,7 @@ def cmd_run(args) -> int:
     print(f"sphfem: {case.title} -> {out}", file=sys.stderr)
     for line in _material_lines(case):
         print(f"sphfem: material {line}", file=sys.stderr)
+    _say_if_compiling()
     sim = Simulation(case, out, Path(args.case).parent if args.case else None)
     return _run(sim, out, args.quiet)
 
@@ -130,6 +140,7 @@ def cmd_resume(args) -> int:
     from .simulation import Simulation
 
     out = Path(args.run_dir)
+    _say_if_compiling()
     sim = Simulation.resume(out, overrides=_with_device(args))
     if sim.t >= sim.case.time.end * (1 - 1e-12):
         print(f"sphfem: {out} already reached time.end = {sim.case.time.end:g} s; extend it with "

@@ -13,7 +13,7 @@ import pytest
 
 from sphfem.case import load_case
 from sphfem.simulation import Simulation
-from tests.conftest import CASES, read_probes
+from tests.conftest import CASES, cli_in_process, read_probes
 
 
 def sphfem(*args, **kw):
@@ -51,6 +51,21 @@ def test_demo(tmp_path):
     assert summary["status"] == "completed" and summary["t_end"] == pytest.approx(0.01)
     assert {"front", "F_block_x", "F_block_y", "p_block", "H_column", "energy"} <= set(probes)
     assert probes["H_column"][0] == pytest.approx(0.3, abs=0.01)
+
+
+def test_a_cold_start_says_it_compiles(tmp_path, monkeypatch):
+    """A run that will compile the pair pass says so before the minute it takes; one that finds it cached (this
+    test's second run) says nothing of it."""
+    from sphfem.sph import terms
+
+    args = ("run", "--out", str(tmp_path / "cold"), "--set", "time.max_steps=2", "--quiet")
+    monkeypatch.setattr(terms, "pair_pass_compiled", lambda: False)
+    rc, err = cli_in_process(*args)
+    assert rc == 0 and "sphfem: compiling the kernels for this machine" in err, err
+    monkeypatch.undo()
+    assert terms.pair_pass_compiled()  # the run above compiled it or found it cached
+    rc, err = cli_in_process(*args, "--overwrite")
+    assert rc == 0 and "compiling" not in err, err
 
 
 SHIPPED = sorted(p.name for p in CASES.glob("*.toml"))

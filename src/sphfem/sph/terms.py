@@ -117,6 +117,15 @@ class PairParams(NamedTuple):
     wall_debt: bool = False  # dynamic walls with a cover debt: a wall particle's density below rho0 reads as rho0
 
 
+def pair_pass_compiled() -> bool:
+    """Whether numba's cache holds a compiled :func:`compute_rates` for this source (False: the next run compiles
+    it first, about a minute on 2 cores). Reads numba's cache index (an internal API: where it fails, True)."""
+    try:
+        return bool(compute_rates._cache._cache_file._load_index())
+    except Exception:  # numba's internals moved: say nothing rather than fail a run
+        return True
+
+
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                   drho, gdot, shift, surf_last, surf):
