@@ -143,7 +143,9 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
 # - runs of 64 particles in a serial njit under a small parallel loop, the body inlined there (error_model="numpy"
 #   and noalias, as a parfor body has): compile 24 s, the pass 8-27 % slower (3-D, 2 threads: 2 % faster); the same
 #   for kernel_sums: 35 % slower;
-# - the same with the body LLVM-inlined (forceinline) instead of numba-inlined: compile 15 s, 19 % slower.
+# - the same with the body LLVM-inlined (forceinline) instead of numba-inlined: compile 15 s, 19 % slower;
+# - this function taking a range (i0, i1) and looping over it itself (the CUDA driver passing i, i + 1), called per
+#   run of 64 under the parallel loop, with noalias: compile 10 s, the pass 12-24 % slower (2 runs).
 # So the body stays in the parallel loop.
 @nb.njit(cache=True, inline="always")
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
