@@ -145,7 +145,8 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
 #   for kernel_sums: 35 % slower;
 # - the same with the body LLVM-inlined (forceinline) instead of numba-inlined: compile 15 s, 19 % slower;
 # - this function taking a range (i0, i1) and looping over it itself (the CUDA driver passing i, i + 1), called per
-#   run of 64 under the parallel loop, with noalias: compile 10 s, the pass 12-24 % slower (2 runs).
+#   run of 64 under the parallel loop, with noalias: compile 10 s, the pass 12-24 % slower (2 runs); one run per
+#   thread instead: 14 %; without noalias: 8 %. The cause of the gap was not found.
 # So the body stays in the parallel loop.
 @nb.njit(cache=True, inline="always")
 def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
