@@ -136,7 +136,7 @@ def _k_cells(pos, g, cells, counts):
     """Cell id of every particle (x fastest) and the count per cell, at counts[cell + 1]."""
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
         cx, cy, cz = _cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
-        c = cx + g.dims[0] * (cy + g.dims[1] * cz)
+        c = cx + g.n0 * (cy + g.n1 * cz)
         cells[i] = c
         cuda.atomic.add(counts, c + 1, 1)
 
@@ -264,15 +264,15 @@ def _k_vcon(vel, acc, fluid, half_dt, vcon):
 def _k_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
              gdot, shift, surf_last, surf):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
-        _rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc, drho,
-               gdot, shift, surf_last, surf)
+        _rates(i, i + 1, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
+               drho, gdot, shift, surf_last, surf)
 
 
 def _k_kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard,
                   rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor, n_flagged):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
-        _kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard,
-                    rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
+        _kick_drift(i, i + 1, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
+                    guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
         if flag[i] != 0:
             cuda.atomic.add(n_flagged, 0, 1)
 
@@ -355,8 +355,8 @@ class DeviceFluid:
         problem = unavailable()
         if problem is not None:
             raise RuntimeError(problem)
-        self.n_cells = int(np.prod(grid.dims))
-        self.grid = GridArgs(*(cuda.to_device(np.ascontiguousarray(a)) for a in grid))
+        self.n_cells = grid.n0 * grid.n1 * grid.n2
+        self.grid = grid  # scalars: passed by value
         self.rho0 = cuda.to_device(np.ascontiguousarray(rho0))
         self.kick_rho0 = cuda.to_device(np.ascontiguousarray(rho0 if kick_rho0 is None else kick_rho0))
         self.faces = cuda.to_device(np.ascontiguousarray(faces, dtype=np.float64))

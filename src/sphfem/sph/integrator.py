@@ -34,6 +34,9 @@ from .eos import pressure
 
 # fast-math without "no NaNs / no infinities", so that the NaN checks below stay in the compiled code
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# particles per call of a per-particle function in a CPU driver's parallel loop: the function is compiled on its own
+# (seconds), where inlined into the loop numba's parfor passes took up to a minute (sphfem.sph.terms.particle_rates)
+RUN = 64
 
 KEEP = 0
 OUT_OF_DOMAIN = 1
@@ -51,10 +54,12 @@ def _finite(x: float) -> bool:
 def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard, rho_lo,
                rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
     """First half kick, drift, density half kick and equation of state of every particle (the CPU driver of
-    :func:`particle_kick_drift`; the CUDA driver is :mod:`sphfem.sph.gpu`)."""
-    for i in nb.prange(pos.shape[0]):
-        particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
-                            guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor)
+    :func:`particle_kick_drift`, in runs of :data:`RUN` particles; the CUDA driver is :mod:`sphfem.sph.gpu`)."""
+    n = pos.shape[0]
+    for c in nb.prange((n + RUN - 1) // RUN):
+        particle_kick_drift(c * RUN, min(n, (c + 1) * RUN), pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0,
+                            c0, gamma, lo, hi, periodic, guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf,
+                            surface_floor)
 
 
 @nb.njit(cache=True, inline="always")
@@ -102,10 +107,10 @@ def wall_guard(i, pos, vel, guard) -> bool:
     return acted
 
 
-@nb.njit(cache=True, inline="always")
-def particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
+@nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def particle_kick_drift(i0, i1, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic,
                         guard, rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
-    """First half kick, drift, density half kick and equation of state of particle ``i``.
+    """First half kick, drift, density half kick and equation of state of particles ``i0`` to ``i1 - 1``.
 
     The drift adds the particle shift dr = shift_coef * shift[i] (:mod:`sphfem.sph.terms`; shift_coef = -A h U dt),
     its length capped at ``shift_max`` (0 switches shifting off). With ``surface_floor``, free-surface and spray
@@ -118,44 +123,45 @@ def particle_kick_drift(i, pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, r
     (NaN or infinite position or density) makes the caller stop the run; GUARDED a particle the wall guard
     (:func:`wall_guard`, after the drift) put back in front of a wall, kept.
     """
-    half = 0.5 * dt
-    rho[i] += half * drho[i]
-    r0 = rho0[phase[i]]
-    floor = surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY)
-    if floor and rho[i] < r0:
-        rho[i] = r0
-    r = rho[i] + half * drho[i]
-    if floor and r < r0:
-        r = r0
-    if fluid[i] == 1:
-        f = KEEP
-        sc = 0.0
-        if shift_max > 0.0:
-            sx, sy, sz = shift[i, 0], shift[i, 1], shift[i, 2]
-            sn = abs(shift_coef) * math.sqrt(sx * sx + sy * sy + sz * sz)
-            sc = shift_coef if sn <= shift_max else shift_coef * shift_max / sn
-        for d in range(3):
-            vel[i, d] += half * acc[i, d]
-            x = pos[i, d] + dt * vel[i, d] + sc * shift[i, d]
-            if periodic[d] == 1:  # back into [lo, hi): the domain is one period
-                x -= (hi[d] - lo[d]) * math.floor((x - lo[d]) / (hi[d] - lo[d]))
-            pos[i, d] = x
-        if wall_guard(i, pos, vel, guard):
-            f = GUARDED
-        for d in range(3):
-            if not (pos[i, d] >= lo[d] and pos[i, d] <= hi[d]):
-                f = OUT_OF_DOMAIN
-        # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True
-        if not (_finite(pos[i, 0]) and _finite(pos[i, 1]) and _finite(pos[i, 2]) and _finite(r)):
-            f = NON_FINITE
-        elif f != OUT_OF_DOMAIN and not (r >= rho_lo * r0 and r <= rho_hi * r0):
-            f = BAD_DENSITY
-        flag[i] = f
-    else:
-        if r < r0:
+    for i in range(i0, i1):
+        half = 0.5 * dt
+        rho[i] += half * drho[i]
+        r0 = rho0[phase[i]]
+        floor = surface_floor and fluid[i] == 1 and (surf[i] == SURFACE or surf[i] == SPRAY)
+        if floor and rho[i] < r0:
+            rho[i] = r0
+        r = rho[i] + half * drho[i]
+        if floor and r < r0:
             r = r0
-        flag[i] = KEEP
-    p[i] = pressure(eid, r, r0, c0, gamma)
+        if fluid[i] == 1:
+            f = KEEP
+            sc = 0.0
+            if shift_max > 0.0:
+                sx, sy, sz = shift[i, 0], shift[i, 1], shift[i, 2]
+                sn = abs(shift_coef) * math.sqrt(sx * sx + sy * sy + sz * sz)
+                sc = shift_coef if sn <= shift_max else shift_coef * shift_max / sn
+            for d in range(3):
+                vel[i, d] += half * acc[i, d]
+                x = pos[i, d] + dt * vel[i, d] + sc * shift[i, d]
+                if periodic[d] == 1:  # back into [lo, hi): the domain is one period
+                    x -= (hi[d] - lo[d]) * math.floor((x - lo[d]) / (hi[d] - lo[d]))
+                pos[i, d] = x
+            if wall_guard(i, pos, vel, guard):
+                f = GUARDED
+            for d in range(3):
+                if not (pos[i, d] >= lo[d] and pos[i, d] <= hi[d]):
+                    f = OUT_OF_DOMAIN
+            # ordered comparisons, not math.isfinite: the parallel fast-math build folds isfinite to True
+            if not (_finite(pos[i, 0]) and _finite(pos[i, 1]) and _finite(pos[i, 2]) and _finite(r)):
+                f = NON_FINITE
+            elif f != OUT_OF_DOMAIN and not (r >= rho_lo * r0 and r <= rho_hi * r0):
+                f = BAD_DENSITY
+            flag[i] = f
+        else:
+            if r < r0:
+                r = r0
+            flag[i] = KEEP
+        p[i] = pressure(eid, r, r0, c0, gamma)
 
 
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)

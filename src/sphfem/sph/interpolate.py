@@ -7,6 +7,7 @@ import math
 import numba as nb
 import numpy as np
 
+from .integrator import RUN
 from .kernels import kernel_f, kernel_w
 from .neighbours import cell_of, n_segments, segment
 
@@ -26,10 +27,20 @@ def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, 
     moments[k] = [[sum V W, sum V d_j W], [sum V grad W, sum V grad W (x) d_j]] (rows: value, then d/dx_a) and
     ``fgrad`` (n_points, n_fields, 3) = sum_j V_j f_jc grad W: then moments[k] [f, grad f] = [fsum, fgrad].
     """
+    n = points.shape[0]
+    for c in nb.prange((n + RUN - 1) // RUN):
+        point_sums(c * RUN, min(n, (c + 1) * RUN), points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, wsum,
+                   fsum, moments, fgrad)
+
+
+# A function of its own under the parallel loop (sphfem.sph.integrator.RUN): inlined, it took 10 s to compile
+@nb.njit(cache=True, error_model="numpy")
+def point_sums(k0, k1, points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, wsum, fsum, moments, fgrad):
+    """:func:`kernel_sums` at points ``k0`` to ``k1 - 1``."""
     nf = fields.shape[1]
     supp2 = 4.0 * h * h
     first = moments.shape[0] > 0
-    for k in nb.prange(points.shape[0]):
+    for k in range(k0, k1):
         x, y, z = points[k, 0], points[k, 1], points[k, 2]
         cx, cy, cz = cell_of(x, y, z, g)
         ws = 0.0

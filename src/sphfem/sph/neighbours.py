@@ -21,13 +21,34 @@ import numpy as np
 
 
 class GridArgs(NamedTuple):
-    """The grid as the compiled loops take it (a tuple of arrays, no Python object)."""
+    """The grid as the compiled loops take it: scalars, one per axis (x, y, z = 0, 1, 2), no arrays. A tuple of
+    arrays cost the pair loop an atomic reference count at every read of it (about 10 % of a 2-D step)."""
 
-    lo: np.ndarray  # (3,) m
-    inv_cell: np.ndarray  # (3,) 1/m
-    dims: np.ndarray  # (3,) int64
-    periodic: np.ndarray  # (3,) uint8
-    length: np.ndarray  # (3,) m, the period along periodic axes
+    lo0: float  # m, the lower corner
+    lo1: float
+    lo2: float
+    inv0: float  # 1/m, the inverse cell edges
+    inv1: float
+    inv2: float
+    n0: int  # cells per axis
+    n1: int
+    n2: int
+    per0: int  # 1 along a periodic axis
+    per1: int
+    per2: int
+    len0: float  # m, the domain's length (the period along a periodic axis)
+    len1: float
+    len2: float
+
+
+@nb.njit(cache=True, inline="always")
+def _on_axis(d, x, y, z):
+    """x, y or z for axis d = 0, 1, 2 (folded away where d is a constant)."""
+    if d == 0:
+        return x
+    if d == 1:
+        return y
+    return z
 
 
 @dataclass(slots=True)
@@ -66,7 +87,9 @@ class Grid:
 
     @property
     def args(self) -> GridArgs:
-        return GridArgs(self.lo, 1.0 / self.cell, self.dims, self.periodic, self.cell * self.dims)
+        inv, length = 1.0 / self.cell, self.cell * self.dims
+        return GridArgs(*(float(v) for v in self.lo), *(float(v) for v in inv), *(int(v) for v in self.dims),
+                        *(int(v) for v in self.periodic), *(float(v) for v in length))
 
 
 @nb.njit(cache=True, inline="always")
@@ -82,21 +105,21 @@ def cell_coord(x: float, lo: float, inv_cell: float, n: int) -> int:
 @nb.njit(cache=True, inline="always")
 def cell_of(x, y, z, g):
     """Cell coordinates of a point (clamped into the grid)."""
-    return (cell_coord(x, g.lo[0], g.inv_cell[0], g.dims[0]), cell_coord(y, g.lo[1], g.inv_cell[1], g.dims[1]),
-            cell_coord(z, g.lo[2], g.inv_cell[2], g.dims[2]))
+    return (cell_coord(x, g.lo0, g.inv0, g.n0), cell_coord(y, g.lo1, g.inv1, g.n1),
+            cell_coord(z, g.lo2, g.inv2, g.n2))
 
 
 @nb.njit(cache=True, inline="always")
 def axis_cell(c, d, g):
     """Neighbour cell index c along axis d: (wrapped index, image shift in m, exists)."""
-    n = g.dims[d]
+    n = _on_axis(d, g.n0, g.n1, g.n2)
     if c < 0:
-        if g.periodic[d] == 1:
-            return c + n, -g.length[d], True
+        if _on_axis(d, g.per0, g.per1, g.per2) == 1:
+            return c + n, -_on_axis(d, g.len0, g.len1, g.len2), True
         return 0, 0.0, False
     if c >= n:
-        if g.periodic[d] == 1:
-            return c - n, g.length[d], True
+        if _on_axis(d, g.per0, g.per1, g.per2) == 1:
+            return c - n, _on_axis(d, g.len0, g.len1, g.len2), True
         return 0, 0.0, False
     return c, 0.0, True
 
@@ -104,15 +127,15 @@ def axis_cell(c, d, g):
 @nb.njit(cache=True, inline="always")
 def x_segments(g):
     """How many index ranges a row of neighbour cells is: 1 (contiguous), or 3 when x is periodic."""
-    return 3 if g.periodic[0] == 1 else 1
+    return 3 if g.per0 == 1 else 1
 
 
 @nb.njit(cache=True, inline="always")
 def x_segment(s, cx, row, offsets, g):
     """Index range [start, end) of segment s of the neighbour row and the x shift of its images."""
-    if g.periodic[0] == 0:
+    if g.per0 == 0:
         x0 = max(cx - 1, 0)
-        x1 = min(cx + 1, g.dims[0] - 1)
+        x1 = min(cx + 1, g.n0 - 1)
         return offsets[x0 + row], offsets[x1 + row + 1], 0.0
     xx, sx, _ = axis_cell(cx - 1 + s, 0, g)
     return offsets[xx + row], offsets[xx + row + 1], sx
@@ -140,7 +163,7 @@ def segment(k, cx, cy, cz, offsets, g):
     y, sy, oky = axis_cell(cy + r % 3 - 1, 1, g)
     if not (okz and oky):
         return 0, 0, 0.0, 0.0, 0.0
-    j0, j1, sx = x_segment(k % nxs, cx, g.dims[0] * (y + g.dims[1] * z), offsets, g)
+    j0, j1, sx = x_segment(k % nxs, cx, g.n0 * (y + g.n1 * z), offsets, g)
     return j0, j1, sx, sy, sz
 
 
@@ -176,7 +199,7 @@ def near_wet(cx, cy, cz, wet, g) -> bool:
                 continue
             for ox in range(-1, 2):
                 x, _, okx = axis_cell(cx + ox, 0, g)
-                if okx and wet[x + g.dims[0] * (y + g.dims[1] * z)] == 1:
+                if okx and wet[x + g.n0 * (y + g.n1 * z)] == 1:
                     return True
     return False
 
@@ -186,7 +209,7 @@ def cell_ids(pos, g, out):
     """Linear cell index of every particle, x fastest."""
     for i in nb.prange(pos.shape[0]):
         cx, cy, cz = cell_of(pos[i, 0], pos[i, 1], pos[i, 2], g)
-        out[i] = cx + g.dims[0] * (cy + g.dims[1] * cz)
+        out[i] = cx + g.n0 * (cy + g.n1 * cz)
 
 
 @nb.njit(cache=True)

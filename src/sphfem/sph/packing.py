@@ -29,6 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .integrator import RUN
 from .kernels import WENDLAND_C2, kernel_f
 from .neighbours import CellList, Grid, cell_of, n_segments, segment
 
@@ -39,8 +40,16 @@ STEP_MAX = 0.1  # longest move in one iteration, in dx
 def kernel_sum_gradient(pos, mobile, offsets, g, h, dim, vol, out):
     """sum_j V_j grad_i W_ij (Wendland C2) for every cell-sorted particle i with ``mobile[i]``, over all j != i
     within 2h; 0 for the others. Writes ``out`` (n, 3), 1/m."""
+    n = pos.shape[0]
+    for c in nb.prange((n + RUN - 1) // RUN):
+        _gradient_run(c * RUN, min(n, (c + 1) * RUN), pos, mobile, offsets, g, h, dim, vol, out)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _gradient_run(i0, i1, pos, mobile, offsets, g, h, dim, vol, out):
+    """:func:`kernel_sum_gradient` of particles ``i0`` to ``i1 - 1`` (a function of its own: sphfem.sph.integrator.RUN)."""
     r2max = 4.0 * h * h
-    for i in nb.prange(pos.shape[0]):
+    for i in range(i0, i1):
         s0 = 0.0
         s1 = 0.0
         s2 = 0.0

@@ -71,7 +71,7 @@ from typing import NamedTuple
 import numba as nb
 
 from ..state import INTERIOR, NEAR_SURFACE, SPRAY, SURFACE
-from .integrator import FASTMATH
+from .integrator import FASTMATH, RUN
 from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
 from .neighbours import cell_of, n_segments, near_wet, segment
 
@@ -129,30 +129,27 @@ def pair_pass_compiled() -> bool:
 @nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                   drho, gdot, shift, surf_last, surf):
-    """The CPU driver of :func:`particle_rates`: every particle, in parallel (the CUDA driver is
-    :mod:`sphfem.sph.gpu`)."""
-    for i in nb.prange(pos.shape[0]):
-        particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm,
-                       acc, drho, gdot, shift, surf_last, surf)
+    """The CPU driver of :func:`particle_rates`: runs of :data:`RUN` particles, in parallel (the CUDA driver is
+    :mod:`sphfem.sph.gpu`, one particle per thread)."""
+    n = pos.shape[0]
+    for c in nb.prange((n + RUN - 1) // RUN):
+        particle_rates(c * RUN, min(n, (c + 1) * RUN), pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
+                       mu, offsets, wet, g, prm, acc, drho, gdot, shift, surf_last, surf)
 
 
-# Inlined into the CPU driver's parallel loop, whose parfor passes take 58 s to compile it (a 2-D dam break's first
-# run, 2 cores; most of a cold start). Tried and reverted (2026-12-21), each timed against this loop in one process
-# (the 2-D tank at rest, one thread, medians of 30 alternated rounds):
-# - a call per particle: compile 32 s, steps 20-40 % slower;
-# - runs of 64 particles in a serial njit under a small parallel loop, the body inlined there (error_model="numpy"
-#   and noalias, as a parfor body has): compile 24 s, the pass 8-27 % slower (3-D, 2 threads: 2 % faster); the same
-#   for kernel_sums: 35 % slower;
-# - the same with the body LLVM-inlined (forceinline) instead of numba-inlined: compile 15 s, 19 % slower;
-# - this function taking a range (i0, i1) and looping over it itself (the CUDA driver passing i, i + 1), called per
-#   run of 64 under the parallel loop, with noalias: compile 10 s, the pass 12-24 % slower (2 runs); one run per
-#   thread instead: 14 %; without noalias: 8 %. The cause of the gap was not found.
-# So the body stays in the parallel loop.
-@nb.njit(cache=True, inline="always")
-def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
+# A function of its own, called per run of particles under the parallel loop, not inlined into it: numba's parfor
+# passes took 58 s to compile the inlined body (a 2-D dam break's first run on 2 cores, most of a cold start); as a
+# function it compiles in about 10 s. Inlined, it was 8-27 % faster than as a function (2026-12-21), until the grid
+# came as scalars instead of a tuple of arrays (neighbours.GridArgs): each read of an array in a tuple took an
+# atomic reference count in the function, which the parfor passes had pruned. Since (2026-12-22, one process,
+# medians of 40 alternated rounds against the inlined loop with the array grid) it is 10 % faster: the 2-D tank at
+# rest (11 k particles) 0.86-0.93x on one thread and 0.90x on two, the 3-D one (18 k) 0.90x on two.
+@nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def particle_rates(i0, i1, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
-    """The rates of particle ``i`` (row i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s, ``gdot``, ``shift``,
-    ``surf``), one plain function for both targets. Particles must be sorted by cell (``offsets``).
+    """The rates of particles ``i0`` to ``i1 - 1`` (rows i of ``acc`` (N, 3) m/s^2, ``drho`` (N,) kg/m^3/s,
+    ``gdot``, ``shift``, ``surf``), one plain function for both targets. Particles must be sorted by cell
+    (``offsets``).
 
     ``vel`` (N, 3) m/s the velocities of the momentum terms (v^{n+1/2}), ``vcon`` those of the continuity equation
     (v^{n+1/2} + dt/2 a^n for fluid particles: :mod:`sphfem.sph.integrator`).
@@ -171,208 +168,209 @@ def particle_rates(i, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, fa
     (:func:`sphfem.sph.neighbours.wet_cells`): a boundary particle with no wet cell around has no pair to sum
     (boundary-boundary pairs are skipped) and gets its zero rates without walking its cells (idle walls).
     """
-    h = prm.h
-    supp2 = 4.0 * h * h
-    eta2 = 0.01 * h * h
-    dim = prm.dim
-    kid = prm.kernel
-    diff_coef = 2.0 * prm.delta * h * prm.c0
-    wall_coef = 2.0 * prm.wall_delta * h * prm.c0
-    inv_c2 = 1.0 / (prm.c0 * prm.c0)
-    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-    ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
-    uci, vci, wci = vcon[i, 0], vcon[i, 1], vcon[i, 2]
-    pi = p[i]
-    fi = fluid[i]
-    ki = phase[i]
-    rhoi = rho[i]
-    if fi == 0 and prm.wall_debt and rhoi < rho0[ki]:  # a wall's density below rho0 is its cover debt
-        rhoi = rho0[ki]
-    hyd = rho0[ki] * inv_c2
-    cx, cy, cz = cell_of(xi, yi, zi, g)
-    laminar = prm.viscosity != ARTIFICIAL
-    wetting = prm.wetting and fi == 0
-    if fi == 0 and not near_wet(cx, cy, cz, wet, g):  # a dry wall particle: what the walk would give
-        drho[i] = 0.0
-        gdot[i] = 0.0
-        if wetting:
-            mu[i] = 0.0
-        acc[i, 0] = 0.0
-        acc[i, 1] = 0.0
-        acc[i, 2] = 0.0
-        return
-    ax = 0.0
-    ay = 0.0
-    az = 0.0
-    cont = 0.0
-    diff = 0.0
-    l00 = 0.0
-    l01 = 0.0
-    l02 = 0.0
-    l10 = 0.0
-    l11 = 0.0
-    l12 = 0.0
-    l20 = 0.0
-    l21 = 0.0
-    l22 = 0.0
-    mui = mu[i]
-    wall_w = 0.0  # a boundary particle's sum_j V_j W_ij over fluid neighbours, and of V_j W_ij mu_j
-    wall_mu = 0.0
-    sgx = 0.0
-    sgy = 0.0
-    sgz = 0.0
-    cgx = 0.0
-    cgy = 0.0
-    cgz = 0.0
-    divr = 0.0
-    near = False
-    do_shift = prm.shifting and fi == 1
-    for k_seg in range(n_segments(g)):
-        j0, j1, sx, sy, sz = segment(k_seg, cx, cy, cz, offsets, g)
-        for j in range(j0, j1):
-            fj = fluid[j]
-            if fi == 0 and fj == 0:
-                continue
-            dx = xi - pos[j, 0] - sx
-            dy = yi - pos[j, 1] - sy
-            dz = zi - pos[j, 2] - sz
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= supp2 or j == i:
-                continue
-            r = math.sqrt(r2)
-            f = kernel_f(kid, r, h, dim)
-            du = ui - vel[j, 0]
-            dv = vi - vel[j, 1]
-            dw = wi - vel[j, 2]
-            vdotr = du * dx + dv * dy + dw * dz
-            rhoj = rho[j]
-            if fj == 0 and prm.wall_debt and rhoj < rho0[phase[j]]:
-                rhoj = rho0[phase[j]]
-            mj = mass[j]
-            vj = mj / rhoj
-            cont += vj * ((uci - vcon[j, 0]) * dx + (vci - vcon[j, 1]) * dy + (wci - vcon[j, 2]) * dz) * f
-            if fi == 1:
-                if do_shift:
-                    wr = kernel_w(kid, r, h, dim) / prm.w_dx
-                    wr2 = wr * wr
-                    sw = vj * f * (1.0 + SHIFT_R * wr2 * wr2)
-                    sgx += sw * dx
-                    sgy += sw * dy
-                    sgz += sw * dz
-                cw = vj * f
-                cgx += cw * dx
-                cgy += cw * dy
-                cgz += cw * dz
-                divr -= cw * r2
-                if fj == 1 and surf_last[j] == SURFACE:
-                    near = True
-            if fi == 1 and fj == 1 and diff_coef > 0.0 and phase[j] == ki:
-                drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                diff -= ((rhoj - rhoi) - drh) * f * vj
-            elif fi == 0 and fj == 1 and wall_coef > 0.0:
-                # a wall particle's density relaxes towards the fluid's beside it (the fluid's density taken to
-                # the wall's rest density, less the hydrostatic difference)
-                drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                diff -= ((rhoj * rho0[ki] / rho0[phase[j]] - rhoi) - drh) * f * vj
-            if fi == fj:
-                coef = (pi + p[j] + 2.0 * prm.p_back) / (rhoi * rhoj)
-            else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
-                coef = (max(pi + prm.p_back, 0.0) + max(p[j] + prm.p_back, 0.0)) / (rhoi * rhoj)
-            if prm.riemann and fi == 1 and fj == 1:
-                # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
-                # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
-                rho_bar = 0.5 * (rhoi + rhoj)
-                dun = -vdotr / r
-                beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
-                coef += beta * rho_bar * dun / (rhoi * rhoj)
-                # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
-                # hydrostatic part
-                dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
-                cont += vj * dph * f * r / (rho_bar * prm.c0)
-            if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
-                mu_ij = h * vdotr / (r2 + eta2)
-                coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
-            if laminar:
-                if wetting:
-                    wv = vj * kernel_w(kid, r, h, dim)
-                    wall_w += wv
-                    wall_mu += wv * mu[j]
-                # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
-                # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
-                k = face[j] if fj == 0 else face[i]
-                if fi != fj and k >= 0:
-                    n0, n1, n2, c = faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3]
-                    # signed distances to the face; j's position is its periodic image (shifted)
-                    ni = n0 * xi + n1 * yi + n2 * zi - c
-                    nj = n0 * (pos[j, 0] + sx) + n1 * (pos[j, 1] + sy) + n2 * (pos[j, 2] + sz) - c
-                    d_f, d_w = (ni, -nj) if fj == 0 else (nj, -ni)
-                    beta = 1.0 + d_w / max(d_f, D_FLOOR * h)
-                    du *= beta
-                    dv *= beta
-                    dw *= beta
-                # wall particles take the fluid particle's viscosity
-                if fi == 1 and fj == 1:
-                    muj = mu[j]
-                    mu_sum = 4.0 * mui * muj / (mui + muj) if mui + muj > 0.0 else 0.0
-                else:
-                    mu_sum = 2.0 * (mui if fi == 1 else mu[j])
-                if kid == MULLER:
-                    lam = -0.5 * mu_sum * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
-                else:
-                    lam = mu_sum / (rhoi * rhoj) * f * r2 / (r2 + eta2)
-                # velocity gradient (v_j - v_i) (x) grad_i W: du is v_i - v_j, grad_i W = f (dx, dy, dz)
-                w = -vj * f
-                l00 += w * du * dx
-                l01 += w * du * dy
-                l02 += w * du * dz
-                l10 += w * dv * dx
-                l11 += w * dv * dy
-                l12 += w * dv * dz
-                l20 += w * dw * dx
-                l21 += w * dw * dy
-                l22 += w * dw * dz
-                ax += mj * lam * du
-                ay += mj * lam * dv
-                az += mj * lam * dw
-            s = mj * coef * f
-            ax -= s * dx
-            ay -= s * dy
-            az -= s * dz
-    drho[i] = rhoi * cont + (diff_coef if fi == 1 else wall_coef) * diff
-    if wetting:  # the viscosity of the fluid that wets it (0: dry), for a turning body's full stress
-        mu[i] = wall_mu / wall_w if wall_w > 0.0 else 0.0
-    if fi == 1:
-        cls = INTERIOR
-        if divr < prm.fs_div:
-            # at the free surface (and in spray) no shift: it would carry the surface, and a front, along
-            cls = SPRAY if divr < prm.spray_div else SURFACE
-            sgx = 0.0
-            sgy = 0.0
-            sgz = 0.0
-        elif near and do_shift:
-            cls = NEAR_SURFACE
-            # grad C points into the fluid: remove the shift's component along it (no shift through the surface)
-            cn = math.sqrt(cgx * cgx + cgy * cgy + cgz * cgz)
-            if cn > 0.0:
-                nx, ny, nz = cgx / cn, cgy / cn, cgz / cn
-                sn = sgx * nx + sgy * ny + sgz * nz
-                sgx -= sn * nx
-                sgy -= sn * ny
-                sgz -= sn * nz
-        shift[i, 0] = sgx
-        shift[i, 1] = sgy
-        shift[i, 2] = sgz
-        surf[i] = cls
-    # shear rate sqrt(2 D:D), D = sym(grad v)
-    d01 = 0.5 * (l01 + l10)
-    d02 = 0.5 * (l02 + l20)
-    d12 = 0.5 * (l12 + l21)
-    gdot[i] = math.sqrt(2.0 * (l00 * l00 + l11 * l11 + l22 * l22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12)))
-    if fi == 1:
-        acc[i, 0] = ax + prm.gx
-        acc[i, 1] = ay + prm.gy
-        acc[i, 2] = az + prm.gz
-    else:
-        acc[i, 0] = ax
-        acc[i, 1] = ay
-        acc[i, 2] = az
+    for i in range(i0, i1):
+        h = prm.h
+        supp2 = 4.0 * h * h
+        eta2 = 0.01 * h * h
+        dim = prm.dim
+        kid = prm.kernel
+        diff_coef = 2.0 * prm.delta * h * prm.c0
+        wall_coef = 2.0 * prm.wall_delta * h * prm.c0
+        inv_c2 = 1.0 / (prm.c0 * prm.c0)
+        xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+        ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
+        uci, vci, wci = vcon[i, 0], vcon[i, 1], vcon[i, 2]
+        pi = p[i]
+        fi = fluid[i]
+        ki = phase[i]
+        rhoi = rho[i]
+        if fi == 0 and prm.wall_debt and rhoi < rho0[ki]:  # a wall's density below rho0 is its cover debt
+            rhoi = rho0[ki]
+        hyd = rho0[ki] * inv_c2
+        cx, cy, cz = cell_of(xi, yi, zi, g)
+        laminar = prm.viscosity != ARTIFICIAL
+        wetting = prm.wetting and fi == 0
+        if fi == 0 and not near_wet(cx, cy, cz, wet, g):  # a dry wall particle: what the walk would give
+            drho[i] = 0.0
+            gdot[i] = 0.0
+            if wetting:
+                mu[i] = 0.0
+            acc[i, 0] = 0.0
+            acc[i, 1] = 0.0
+            acc[i, 2] = 0.0
+            continue
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        cont = 0.0
+        diff = 0.0
+        l00 = 0.0
+        l01 = 0.0
+        l02 = 0.0
+        l10 = 0.0
+        l11 = 0.0
+        l12 = 0.0
+        l20 = 0.0
+        l21 = 0.0
+        l22 = 0.0
+        mui = mu[i]
+        wall_w = 0.0  # a boundary particle's sum_j V_j W_ij over fluid neighbours, and of V_j W_ij mu_j
+        wall_mu = 0.0
+        sgx = 0.0
+        sgy = 0.0
+        sgz = 0.0
+        cgx = 0.0
+        cgy = 0.0
+        cgz = 0.0
+        divr = 0.0
+        near = False
+        do_shift = prm.shifting and fi == 1
+        for k_seg in range(n_segments(g)):
+            j0, j1, sx, sy, sz = segment(k_seg, cx, cy, cz, offsets, g)
+            for j in range(j0, j1):
+                fj = fluid[j]
+                if fi == 0 and fj == 0:
+                    continue
+                dx = xi - pos[j, 0] - sx
+                dy = yi - pos[j, 1] - sy
+                dz = zi - pos[j, 2] - sz
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 >= supp2 or j == i:
+                    continue
+                r = math.sqrt(r2)
+                f = kernel_f(kid, r, h, dim)
+                du = ui - vel[j, 0]
+                dv = vi - vel[j, 1]
+                dw = wi - vel[j, 2]
+                vdotr = du * dx + dv * dy + dw * dz
+                rhoj = rho[j]
+                if fj == 0 and prm.wall_debt and rhoj < rho0[phase[j]]:
+                    rhoj = rho0[phase[j]]
+                mj = mass[j]
+                vj = mj / rhoj
+                cont += vj * ((uci - vcon[j, 0]) * dx + (vci - vcon[j, 1]) * dy + (wci - vcon[j, 2]) * dz) * f
+                if fi == 1:
+                    if do_shift:
+                        wr = kernel_w(kid, r, h, dim) / prm.w_dx
+                        wr2 = wr * wr
+                        sw = vj * f * (1.0 + SHIFT_R * wr2 * wr2)
+                        sgx += sw * dx
+                        sgy += sw * dy
+                        sgz += sw * dz
+                    cw = vj * f
+                    cgx += cw * dx
+                    cgy += cw * dy
+                    cgz += cw * dz
+                    divr -= cw * r2
+                    if fj == 1 and surf_last[j] == SURFACE:
+                        near = True
+                if fi == 1 and fj == 1 and diff_coef > 0.0 and phase[j] == ki:
+                    drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                    diff -= ((rhoj - rhoi) - drh) * f * vj
+                elif fi == 0 and fj == 1 and wall_coef > 0.0:
+                    # a wall particle's density relaxes towards the fluid's beside it (the fluid's density taken to
+                    # the wall's rest density, less the hydrostatic difference)
+                    drh = -hyd * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                    diff -= ((rhoj * rho0[ki] / rho0[phase[j]] - rhoi) - drh) * f * vj
+                if fi == fj:
+                    coef = (pi + p[j] + 2.0 * prm.p_back) / (rhoi * rhoj)
+                else:  # a wall pushes, never pulls: tension in the fluid does not draw it into the wall
+                    coef = (max(pi + prm.p_back, 0.0) + max(p[j] + prm.p_back, 0.0)) / (rhoi * rhoj)
+                if prm.riemann and fi == 1 and fj == 1:
+                    # Zhang, Hu & Adams (2017): 2 P* = p_i + p_j + beta rho_bar (U_L - U_R), U_L - U_R the
+                    # approach speed along the pair, beta = min(3 max(U_L - U_R, 0), c0) (their limiter)
+                    rho_bar = 0.5 * (rhoi + rhoj)
+                    dun = -vdotr / r
+                    beta = min(RIEMANN_LIMITER * max(dun, 0.0), prm.c0)
+                    coef += beta * rho_bar * dun / (rhoi * rhoj)
+                    # continuity: v_i - v* adds (p_i - p_j)/(rho_bar c0) along the pair, less its
+                    # hydrostatic part
+                    dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
+                    cont += vj * dph * f * r / (rho_bar * prm.c0)
+                if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann):
+                    mu_ij = h * vdotr / (r2 + eta2)
+                    coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
+                if laminar:
+                    if wetting:
+                        wv = vj * kernel_w(kid, r, h, dim)
+                        wall_w += wv
+                        wall_mu += wv * mu[j]
+                    # Morris no-slip: a wall particle at depth d_w behind its face stands for the fluid
+                    # velocity extrapolated through the face, v_ij = beta (v_i - v_wall), beta = 1 + d_w/d_f
+                    k = face[j] if fj == 0 else face[i]
+                    if fi != fj and k >= 0:
+                        n0, n1, n2, c = faces[k, 0], faces[k, 1], faces[k, 2], faces[k, 3]
+                        # signed distances to the face; j's position is its periodic image (shifted)
+                        ni = n0 * xi + n1 * yi + n2 * zi - c
+                        nj = n0 * (pos[j, 0] + sx) + n1 * (pos[j, 1] + sy) + n2 * (pos[j, 2] + sz) - c
+                        d_f, d_w = (ni, -nj) if fj == 0 else (nj, -ni)
+                        beta = 1.0 + d_w / max(d_f, D_FLOOR * h)
+                        du *= beta
+                        dv *= beta
+                        dw *= beta
+                    # wall particles take the fluid particle's viscosity
+                    if fi == 1 and fj == 1:
+                        muj = mu[j]
+                        mu_sum = 4.0 * mui * muj / (mui + muj) if mui + muj > 0.0 else 0.0
+                    else:
+                        mu_sum = 2.0 * (mui if fi == 1 else mu[j])
+                    if kid == MULLER:
+                        lam = -0.5 * mu_sum * kernel_lap_visc(r, h, dim) / (rhoi * rhoj)
+                    else:
+                        lam = mu_sum / (rhoi * rhoj) * f * r2 / (r2 + eta2)
+                    # velocity gradient (v_j - v_i) (x) grad_i W: du is v_i - v_j, grad_i W = f (dx, dy, dz)
+                    w = -vj * f
+                    l00 += w * du * dx
+                    l01 += w * du * dy
+                    l02 += w * du * dz
+                    l10 += w * dv * dx
+                    l11 += w * dv * dy
+                    l12 += w * dv * dz
+                    l20 += w * dw * dx
+                    l21 += w * dw * dy
+                    l22 += w * dw * dz
+                    ax += mj * lam * du
+                    ay += mj * lam * dv
+                    az += mj * lam * dw
+                s = mj * coef * f
+                ax -= s * dx
+                ay -= s * dy
+                az -= s * dz
+        drho[i] = rhoi * cont + (diff_coef if fi == 1 else wall_coef) * diff
+        if wetting:  # the viscosity of the fluid that wets it (0: dry), for a turning body's full stress
+            mu[i] = wall_mu / wall_w if wall_w > 0.0 else 0.0
+        if fi == 1:
+            cls = INTERIOR
+            if divr < prm.fs_div:
+                # at the free surface (and in spray) no shift: it would carry the surface, and a front, along
+                cls = SPRAY if divr < prm.spray_div else SURFACE
+                sgx = 0.0
+                sgy = 0.0
+                sgz = 0.0
+            elif near and do_shift:
+                cls = NEAR_SURFACE
+                # grad C points into the fluid: remove the shift's component along it (no shift through the surface)
+                cn = math.sqrt(cgx * cgx + cgy * cgy + cgz * cgz)
+                if cn > 0.0:
+                    nx, ny, nz = cgx / cn, cgy / cn, cgz / cn
+                    sn = sgx * nx + sgy * ny + sgz * nz
+                    sgx -= sn * nx
+                    sgy -= sn * ny
+                    sgz -= sn * nz
+            shift[i, 0] = sgx
+            shift[i, 1] = sgy
+            shift[i, 2] = sgz
+            surf[i] = cls
+        # shear rate sqrt(2 D:D), D = sym(grad v)
+        d01 = 0.5 * (l01 + l10)
+        d02 = 0.5 * (l02 + l20)
+        d12 = 0.5 * (l12 + l21)
+        gdot[i] = math.sqrt(2.0 * (l00 * l00 + l11 * l11 + l22 * l22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12)))
+        if fi == 1:
+            acc[i, 0] = ax + prm.gx
+            acc[i, 1] = ay + prm.gy
+            acc[i, 2] = az + prm.gz
+        else:
+            acc[i, 0] = ax
+            acc[i, 1] = ay
+            acc[i, 2] = az
