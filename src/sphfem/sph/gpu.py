@@ -3,8 +3,9 @@
 The physics is not written here: each kernel is one thread per particle calling the same plain functions the
 CPU drivers call in their parallel loops (:func:`sphfem.sph.terms.particle_rates`,
 :func:`sphfem.sph.integrator.particle_kick_drift`, :func:`sphfem.sph.integrator.particle_kick`, the cell walk of
-:mod:`sphfem.sph.neighbours`). numba-cuda compiles those ``njit`` functions for the device when a kernel calls
-them. What differs between the targets is how particles are walked and what a GPU needs besides:
+:mod:`sphfem.sph.neighbours`). numba-cuda compiles those functions for the device when a kernel calls
+them (from the same Python source, inlined into the kernels). What differs between the targets is how
+particles are walked and what a GPU needs besides:
 
 * the cell list rebuilt on the device: cell ids, a count per cell (atomics), a prefix sum (one block), a scatter,
   then each particle ranked within its cell by its index, which is the order the CPU's stable counting sort
@@ -93,10 +94,12 @@ def _host(a):
 
 
 def _on_device(f):
-    """The shared physics function ``f`` as the kernels call it: compiled for the device by numba-cuda, or, on the
-    simulator, called on the host arrays behind the device arrays (the CPU build of the same function)."""
+    """The shared physics function ``f`` as the kernels call it: its Python source compiled for the device by
+    numba-cuda, inlined into the kernel (a device function called as such needs a driver to compile, so PTX could
+    not be built without a GPU), or, on the simulator, called on the host arrays behind the device arrays (the CPU
+    build of the same function)."""
     if not SIMULATOR:
-        return f
+        return f if cuda is None else cuda.jit(device=True, inline="always")(f.py_func)
 
     def call(*args):
         return f(*(_host(a) for a in args))
@@ -537,8 +540,8 @@ def kernel_args(fluid) -> dict[str, tuple]:
                   fluid._faces, a["mu"], offsets, fluid._wet, fluid._grid_args, fluid.params, a["acc"], a["drho"], a["gdot"],
                   a["shift"], a["surf"], a["surf"]),
         "kick_drift": (a["pos"], a["vel"], a["acc"], a["rho"], a["drho"], a["p"], a["fluid"], a["phase"], 1.0,
-                       fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, 0.5, 1.5,
-                       a["surf"], a["shift"], 1.0, 1.0, a["surf"], True, index[:1]),
+                       fluid._eos, fluid._rho0, d.c0, ph.gamma, d.domain_lo, fluid._limit_hi, d.periodic, fluid._guard,
+                       0.5, 1.5, a["surf"], a["shift"], 1.0, 1.0, a["surf"], True, index[:1]),
         "kick": (a["vel"], a["acc"], a["rho"], a["drho"], a["fluid"], a["phase"], 1.0, fluid._rho0, np.zeros(2)),
         "row_of_pid": (a["pid"], index),
         "rows_of": (index, index, index),
