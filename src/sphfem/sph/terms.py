@@ -138,12 +138,13 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
 
 
 # A function of its own, called per run of particles under the parallel loop, not inlined into it: numba's parfor
-# passes took 58 s to compile the inlined body (a 2-D dam break's first run on 2 cores, most of a cold start); as a
-# function it compiles in about 10 s. Inlined, it was 8-27 % faster than as a function (2026-12-21), until the grid
-# came as scalars instead of a tuple of arrays (neighbours.GridArgs): each read of an array in a tuple took an
-# atomic reference count in the function, which the parfor passes had pruned. Since (2026-12-22, one process,
-# medians of 40 alternated rounds against the inlined loop with the array grid) it is 10 % faster: the 2-D tank at
-# rest (11 k particles) 0.86-0.93x on one thread and 0.90x on two, the 3-D one (18 k) 0.90x on two.
+# passes took 46-58 s to compile the inlined body (a 2-D dam break's first run on 2 cores, most of a cold start); as a
+# function it compiles in 11 s. Tried so on 2026-12-21 it read 8-27 % slower, for two reasons: the grid was a tuple
+# of arrays, and each read of an array in a tuple took an atomic reference count in the function (the parfor passes
+# had pruned them), so the grid now comes as scalars (neighbours.GridArgs); and two simulations stepped side by side
+# in one process do not time alike (whichever is built first steps 30 % faster in 2-D). Timed in processes of their
+# own (benchmarks/compile_and_step.py, 2026-12-22) the steps are as fast as the inlined loop's (2-D dam break 0.97x,
+# SPHERIC Test 2 at 37 k particles 0.98x) and the first run after an install waits 22 s instead of 64 s.
 @nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def particle_rates(i0, i1, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                    drho, gdot, shift, surf_last, surf):
