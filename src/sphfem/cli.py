@@ -106,7 +106,7 @@ def _say_if_compiling() -> None:
 
     if not pair_pass_compiled():
         print("sphfem: compiling the kernels for this machine (the first run after an install or an upgrade: about "
-              "a minute on 2 cores; later runs load them from numba's cache)", file=sys.stderr)
+              "20 s on 2 cores, more with elastic bodies; later runs load them from numba's cache)", file=sys.stderr)
 
 
 def _with_device(args) -> list[str]:

@@ -54,7 +54,7 @@ def test_demo(tmp_path):
 
 
 def test_a_cold_start_says_it_compiles(tmp_path, monkeypatch):
-    """A run that will compile the pair pass says so before the minute it takes; one that finds it cached (this
+    """A run that will compile the pair pass says so before the seconds it takes; one that finds it cached (this
     test's second run) says nothing of it."""
     from sphfem.sph import terms
 

@@ -21,8 +21,8 @@ import numpy as np
 
 
 class GridArgs(NamedTuple):
-    """The grid as the compiled loops take it: scalars, one per axis (x, y, z = 0, 1, 2), no arrays. A tuple of
-    arrays cost the pair loop an atomic reference count at every read of it (about 10 % of a 2-D step)."""
+    """The grid as the compiled loops take it: scalars, one per axis (x, y, z = 0, 1, 2), no arrays (an array read
+    from a tuple costs a compiled function an atomic reference count each time)."""
 
     lo0: float  # m, the lower corner
     lo1: float

@@ -119,7 +119,7 @@ class PairParams(NamedTuple):
 
 def pair_pass_compiled() -> bool:
     """Whether numba's cache holds a compiled :func:`compute_rates` for this source (False: the next run compiles
-    it first, about a minute on 2 cores). Reads numba's cache index (an internal API: where it fails, True)."""
+    it first, about 20 s on 2 cores). Reads numba's cache index (an internal API: where it fails, True)."""
     try:
         return bool(compute_rates._cache._cache_file._load_index())
     except Exception:  # numba's internals moved: say nothing rather than fail a run
@@ -139,11 +139,11 @@ def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces,
 
 # A function of its own, called per run of particles under the parallel loop, not inlined into it: numba's parfor
 # passes took 46-58 s to compile the inlined body (a 2-D dam break's first run on 2 cores, most of a cold start); as a
-# function it compiles in 11 s. Tried so on 2026-12-21 it read 8-27 % slower, for two reasons: the grid was a tuple
-# of arrays, and each read of an array in a tuple took an atomic reference count in the function (the parfor passes
-# had pruned them), so the grid now comes as scalars (neighbours.GridArgs); and two simulations stepped side by side
-# in one process do not time alike (whichever is built first steps 30 % faster in 2-D). Timed in processes of their
-# own (benchmarks/compile_and_step.py, 2026-12-22) the steps are as fast as the inlined loop's (2-D dam break 0.97x,
+# function it compiles in 11 s. Tried so earlier it read 8-27 % slower: the grid was a tuple of arrays, and each
+# read of an array in a tuple took an atomic reference count in the function (the parfor passes had pruned them),
+# so the grid now comes as scalars (neighbours.GridArgs); and timings in one process mislead (two simulations stepped
+# side by side there do not time alike: whichever is built first steps 30 % faster in 2-D). Timed in processes of their
+# own (benchmarks/compile_and_step.py, 2026-12-21) the steps are as fast as the inlined loop's (2-D dam break 0.97x,
 # SPHERIC Test 2 at 37 k particles 0.98x) and the first run after an install waits 22 s instead of 64 s.
 @nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def particle_rates(i0, i1, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
