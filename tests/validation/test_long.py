@@ -198,8 +198,8 @@ def test_settling_sphere():
 
 def test_spinning_disc_torque():
     """Issue 13: the viscous torque on a disc turning in a closed square tank at Re = 0.04, within 5 % of circular
-    Couette flow's between the tank's inscribed and circumscribed circles (-3.5 % measured; -52 % before the
-    turning body took the full viscous stress, sphfem.coupling.rigid)."""
+    Couette flow's between the tank's inscribed and circumscribed circles (+3.7 % measured; -3.5 % with the no-slip
+    floor at h/4, -52 % before the turning body took the full viscous stress, sphfem.coupling.rigid)."""
     run_script("validation/spinning_disc.py")
     m = metrics("spinning_disc")
     assert m["reynolds"] < 1.0
