@@ -13,7 +13,7 @@ The grid covers the whole domain; particles outside it are removed before binnin
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numba as nb
@@ -65,6 +65,12 @@ class Grid:
     cell: np.ndarray
     dims: np.ndarray
     periodic: np.ndarray
+    args: GridArgs = field(init=False, repr=False, compare=False)  # what the compiled loops take, built once
+
+    def __post_init__(self) -> None:
+        inv, length = 1.0 / self.cell, self.cell * self.dims
+        self.args = GridArgs(*(float(v) for v in self.lo), *(float(v) for v in inv), *(int(v) for v in self.dims),
+                             *(int(v) for v in self.periodic), *(float(v) for v in length))
 
     @classmethod
     def covering(cls, lo, hi, support: float, dim: int, periodic=None) -> "Grid":
@@ -85,11 +91,6 @@ class Grid:
     def n_cells(self) -> int:
         return int(np.prod(self.dims))
 
-    @property
-    def args(self) -> GridArgs:
-        inv, length = 1.0 / self.cell, self.cell * self.dims
-        return GridArgs(*(float(v) for v in self.lo), *(float(v) for v in inv), *(int(v) for v in self.dims),
-                        *(int(v) for v in self.periodic), *(float(v) for v in length))
 
 
 @nb.njit(cache=True, inline="always")
