@@ -8,11 +8,13 @@ the tank): within 5 %.
 
     python validation/settling_sphere.py [--set KEY=VALUE ...]    # ~15 min on 2 cores (a = 4 dx, 185 k particles)
     python validation/settling_sphere.py --reuse    # measure runs/settling_sphere as it is, if it ran to its end
+    python validation/settling_sphere.py --stopped [--set ...]    # ... as far as it got, if it was stopped
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import common
 from common import run_case, save_run
@@ -31,19 +33,38 @@ def terminal_speed(a: float, radius: float, drho: float, mu: float, g: float = 9
     return 2.0 * drho * g * a * a / (9.0 * mu * haberman_sayre(a / radius))
 
 
-def run(overrides=()) -> dict:
+def run(overrides=(), stopped: bool = False) -> dict:
+    """Run the case (or, with ``stopped``, read runs/settling_sphere as far as it got) and measure it."""
+    if stopped:
+        import numpy as np
+
+        from sphfem.case import load_case
+
+        case = load_case(Path(__file__).parents[1] / "cases" / "settling_sphere_3d.toml",
+                         ["output.vtk=false", *overrides])
+        p = np.genfromtxt("runs/settling_sphere/probes.csv", delimiter=",", names=True)
+        summary = {"status": f"stopped at t = {p['t'][-1]:.4f} s (the case ends at {case.time.end:g} s)",
+                   "wall_s": None}
+        return measure(case, summary, p, float(p["t"][-1]))
     case, summary, p = run_case("settling_sphere_3d", ["output.vtk=false", *overrides], "runs/settling_sphere")
+    return measure(case, summary, p, case.time.end)
+
+
+def measure(case, summary: dict, p, t_end: float) -> dict:
+    """The sphere's speed averaged over the second half of [0, t_end] (and, to show it has settled, over the
+    last quarter) against Stokes' terminal speed with the tube's wall factor."""
     b = case.body[0]
     a = 0.5 * (b.max[0] - b.min[0])
     rho = case.physics.rho0
     u = terminal_speed(a, TUBE_RADIUS, b.density - rho, rho * case.physics.nu)
-    late = p["t"] >= 0.5 * case.time.end
-    speed = float(-p["v_ball_z"][late].mean())
+    speed = float(-p["v_ball_z"][p["t"] >= 0.5 * t_end].mean())
+    last = float(-p["v_ball_z"][p["t"] >= 0.75 * t_end].mean())
     return {"status": summary["status"], "dx": case.particles.dx, "a_over_dx": a / case.particles.dx,
             "a_over_R": a / TUBE_RADIUS, "wall_factor": haberman_sayre(a / TUBE_RADIUS), "terminal_speed": u,
-            "stokes_speed_unbounded": u * haberman_sayre(a / TUBE_RADIUS), "speed": speed,
-            "speed_rel_err": speed / u - 1.0, "reynolds": 2 * a * speed / case.physics.nu,
-            "wall_s": summary["wall_s"], "_t": p["t"].tolist(), "_v": (-p["v_ball_z"]).tolist()}
+            "stokes_speed_unbounded": u * haberman_sayre(a / TUBE_RADIUS), "t_end": t_end, "speed": speed,
+            "speed_rel_err": speed / u - 1.0, "speed_last_quarter_rel_err": last / u - 1.0,
+            "reynolds": 2 * a * speed / case.physics.nu, "wall_s": summary["wall_s"], "_t": p["t"].tolist(),
+            "_v": (-p["v_ball_z"]).tolist()}
 
 
 def plot(ax, results) -> None:
@@ -59,6 +80,9 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--reuse", action="store_true", help="measure runs/settling_sphere if it ran to its end")
+    ap.add_argument("--stopped", action="store_true",
+                    help="measure runs/settling_sphere as far as it got (a run stopped before its end, to its last "
+                    "checkpoint), over the second half of the time it reached")
     args = ap.parse_args()
     common.REUSE = args.reuse
-    save_run("settling_sphere", plot, run(args.set))
+    save_run("settling_sphere", plot, run(args.set, args.stopped))
