@@ -7,6 +7,7 @@ sphere on the axis of a long cylinder (Happel & Brenner 1965, ch. 7), F = 6 pi m
 the tank): within 5 %.
 
     python validation/settling_sphere.py [--set KEY=VALUE ...]    # ~15 min on 2 cores (a = 4 dx, 185 k particles)
+    python validation/settling_sphere.py --set particles.dx=0.0016667 --name settling_sphere_a6dx    # ~3 h (6 dx)
     python validation/settling_sphere.py --reuse    # measure runs/settling_sphere as it is, if it ran to its end
     python validation/settling_sphere.py --stopped [--set ...]    # ... as far as it got, if it was stopped
 """
@@ -83,6 +84,7 @@ if __name__ == "__main__":
     ap.add_argument("--stopped", action="store_true",
                     help="measure runs/settling_sphere as far as it got (a run stopped before its end, to its last "
                     "checkpoint), over the second half of the time it reached")
+    ap.add_argument("--name", default="settling_sphere", help="the results' name in validation/results")
     args = ap.parse_args()
     common.REUSE = args.reuse
-    save_run("settling_sphere", plot, run(args.set, args.stopped))
+    save_run(args.name, plot, run(args.set, args.stopped))

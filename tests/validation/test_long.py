@@ -177,8 +177,8 @@ def test_floating_box():
 
 def test_settling_disc():
     """Issue 13 (the 2-D analogue of Stokes' sphere with the wall correction): a disc settling between two walls
-    at Re < 1 reaches Faxen's terminal speed within 5 %. Measured -14.3 % since the bodies' no-slip (-3.8 % before,
-    two errors cancelling) -- this test fails (docs/validation.md: rigid bodies)."""
+    at Re < 1 reaches Faxen's terminal speed within 5 %. Measured -15.0 % at a = 5 dx (-9.8 % at 7.5 dx; -3.8 %
+    before the bodies' no-slip, two errors cancelling) -- this test fails (docs/validation.md: rigid bodies)."""
     run_script("validation/settling_disc.py")
     m = metrics("settling_disc")
     assert m["reynolds"] < 1.0
@@ -187,8 +187,8 @@ def test_settling_disc():
 
 def test_settling_sphere():
     """Issue 13: a sphere sinking on the axis of a tube at Re < 1 reaches Stokes' terminal speed with Haberman &
-    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 15-28 minutes here). Measured +14.4 % (+38 % before the
-    bodies' no-slip) -- this test fails (docs/validation.md: rigid bodies)."""
+    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 15-28 minutes here). Measured +8.2 % (+5.4 % at 5 dx,
+    5-7 % at 6 dx: no longer falling) -- this test fails (docs/validation.md: rigid bodies)."""
     run_script("validation/settling_sphere.py")
     m = metrics("settling_sphere")
     assert m["status"] == "completed"
