@@ -19,24 +19,37 @@ def save(name: str, fig, metrics: dict, dpi: int = 120) -> None:
 REUSE = False  # validation/convergence.py --reuse: take a finished run folder as it is instead of running again
 
 
+CASES = Path(__file__).parents[1] / "cases"
+
+
+def load(name: str, overrides):
+    """cases/NAME.toml with ``overrides``."""
+    from sphfem.case import load_case
+
+    return load_case(CASES / f"{name}.toml", list(overrides))
+
+
+def probes(out: str):
+    """A run folder's probes.csv (as far as the run got: rows are written at outputs and checkpoints)."""
+    import numpy as np
+
+    return np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+
+
 def run_case(name: str, overrides, out: str):
     """Run cases/NAME.toml with ``overrides`` into ``out`` (a progress bar on a terminal); return (summary, probes).
     With REUSE, a folder whose run completed to the case's end time is read instead (its case is not compared:
     the caller vouches for it)."""
     import sys
 
-    import numpy as np
-
-    from sphfem.case import load_case
     from sphfem.simulation import Simulation
 
-    cases = Path(__file__).parents[1] / "cases"
-    case = load_case(cases / f"{name}.toml", list(overrides))
+    case = load(name, overrides)
     done = Path(out) / "summary.json"
     summary = json.loads(done.read_text()) if REUSE and done.exists() else None
     if summary is None or summary.get("status") != "completed" or summary.get("t_end", 0.0) < case.time.end * (1 - 1e-9):
-        summary = Simulation(case, out, cases).run(progress=sys.stderr.isatty())  # the case's files beside it
-    return case, summary, np.genfromtxt(Path(out) / "probes.csv", delimiter=",", names=True)
+        summary = Simulation(case, out, CASES).run(progress=sys.stderr.isatty())  # the case's files beside it
+    return case, summary, probes(out)
 
 
 def save_run(name: str, plot, metrics: dict, figsize=(6.4, 4.4), dpi: int = 130) -> None:

@@ -15,7 +15,6 @@ the tank): within 5 %.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import common
 from common import run_case, save_run
@@ -34,20 +33,18 @@ def terminal_speed(a: float, radius: float, drho: float, mu: float, g: float = 9
     return 2.0 * drho * g * a * a / (9.0 * mu * haberman_sayre(a / radius))
 
 
+CASE, OUT = "settling_sphere_3d", "runs/settling_sphere"
+
+
 def run(overrides=(), stopped: bool = False) -> dict:
     """Run the case (or, with ``stopped``, read runs/settling_sphere as far as it got) and measure it."""
+    overrides = ["output.vtk=false", *overrides]
     if stopped:
-        import numpy as np
-
-        from sphfem.case import load_case
-
-        case = load_case(Path(__file__).parents[1] / "cases" / "settling_sphere_3d.toml",
-                         ["output.vtk=false", *overrides])
-        p = np.genfromtxt("runs/settling_sphere/probes.csv", delimiter=",", names=True)
+        case, p = common.load(CASE, overrides), common.probes(OUT)
         summary = {"status": f"stopped at t = {p['t'][-1]:.4f} s (the case ends at {case.time.end:g} s)",
                    "wall_s": None}
         return measure(case, summary, p, float(p["t"][-1]))
-    case, summary, p = run_case("settling_sphere_3d", ["output.vtk=false", *overrides], "runs/settling_sphere")
+    case, summary, p = run_case(CASE, overrides, OUT)
     return measure(case, summary, p, case.time.end)
 
 

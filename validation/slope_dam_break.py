@@ -23,7 +23,7 @@ H, X0, LENGTH = 0.1, 0.2, 3.6
 ENDS = {10.0: 1.1, 30.0: 0.8}  # s: the exact front at ~3.4 m and ~3.2 m
 
 
-def run(slope: float, resolution: int, overrides=(), name: str = "slope") -> dict:
+def run(slope: float, resolution: int, overrides, name: str) -> dict:
     case, summary, data = run_case("slope_dam_break_2d", [
         f"tank.slope={slope}", f"particles.dx={H / resolution}", f"time.end={ENDS[slope]}",
         f"tank.size=[{LENGTH}, 0.3]", "output.vtk=false", *overrides], f"runs/{name}_{slope:g}_{resolution}")

@@ -92,7 +92,6 @@ class Grid:
         return int(np.prod(self.dims))
 
 
-
 @nb.njit(cache=True, inline="always")
 def cell_coord(x: float, lo: float, inv_cell: float, n: int) -> int:
     c = int((x - lo) * inv_cell)
