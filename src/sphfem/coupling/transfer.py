@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import numba as nb
 
+from ..threaded import threaded
 
-@nb.njit(cache=True, parallel=True)
+
+@threaded(cache=True)
 def interpolate(nodes, weights, x, rows, out):
     """out[rows[b], :dim] = sum_a weights[b, a] x[nodes[b, a]] (x: node positions or velocities)."""
     nb_, nn = nodes.shape

@@ -30,6 +30,7 @@ import numba as nb
 import numpy as np
 
 from ..state import SPRAY, SURFACE
+from ..threaded import threaded
 from .eos import pressure
 
 # fast-math without "no NaNs / no infinities", so that the NaN checks below stay in the compiled code
@@ -50,7 +51,7 @@ def _finite(x: float) -> bool:
     return x > -1e300 and x < 1e300
 
 
-@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+@threaded(cache=True, fastmath=FASTMATH)
 def kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard, rho_lo,
                rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor):
     """First half kick, drift, density half kick and equation of state of every particle (the CPU driver of
@@ -164,7 +165,7 @@ def particle_kick_drift(i0, i1, pos, vel, acc, rho, drho, p, fluid, phase, dt, e
         p[i] = pressure(eid, r, r0, c0, gamma)
 
 
-@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+@threaded(cache=True, fastmath=FASTMATH)
 def continuity_velocity(vel, acc, fluid, half_dt, vcon):
     """The velocities the continuity equation takes (the CPU driver of :func:`particle_continuity_velocity`)."""
     for i in nb.prange(vel.shape[0]):
@@ -180,7 +181,7 @@ def particle_continuity_velocity(i, vel, acc, fluid, half_dt, vcon):
         vcon[i, d] = vel[i, d] + c * acc[i, d]
 
 
-@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+@threaded(cache=True, fastmath=FASTMATH)
 def kick(vel, acc, rho, drho, fluid, phase, dt, rho0, n_chunks, vmax2, amax2):
     """Second half kick of velocity and density (the CPU driver of :func:`particle_kick`); per-chunk maxima of
     |v|^2 and |a|^2 over fluid particles (for the next time step).

@@ -7,6 +7,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..threaded import threaded
 from .integrator import RUN
 from .kernels import kernel_f, kernel_w
 from .neighbours import cell_of, n_segments, segment
@@ -15,7 +16,7 @@ NO_MOMENTS = np.zeros((0, 4, 4))  # kernel_sums without the first-order moments
 NO_GRAD = np.zeros((0, 1, 3))
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def kernel_sums(points, pos, rho, mass, fields, fluid, offsets, g, kid, h, dim, wsum, fsum, moments, fgrad):
     """For each point x: wsum = sum_j V_j W(x - x_j), fsum[:, c] = sum_j V_j f_jc W(x - x_j) over fluid particles j.
 

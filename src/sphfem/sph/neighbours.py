@@ -19,6 +19,8 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from ..threaded import threaded
+
 
 class GridArgs(NamedTuple):
     """The grid as the compiled loops take it: scalars, one per axis (x, y, z = 0, 1, 2), no arrays (an array read
@@ -178,7 +180,7 @@ def cell_wet(c, fluid, offsets, wet):
     wet[c] = w
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def wet_cells(fluid, offsets, wet):
     """:func:`cell_wet` of every cell (the CPU driver)."""
     for c in nb.prange(wet.shape[0]):
@@ -204,7 +206,7 @@ def near_wet(cx, cy, cz, wet, g) -> bool:
     return False
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def cell_ids(pos, g, out):
     """Linear cell index of every particle, x fastest."""
     for i in nb.prange(pos.shape[0]):
@@ -252,7 +254,7 @@ class CellList:
         return self.offsets.nbytes + self._cells.nbytes + self._order.nbytes
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def walk_pairs(pos, fluid, offsets, g, radius, start, out, counts):
     """Neighbours j != i within ``radius`` of each (cell-sorted) particle i, boundary-boundary pairs skipped
     (``fluid`` 0 for boundary particles), as the pair pass sees them.

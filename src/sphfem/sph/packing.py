@@ -29,6 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ..threaded import threaded
 from .integrator import RUN
 from .kernels import WENDLAND_C2, kernel_f
 from .neighbours import CellList, Grid, cell_of, n_segments, segment
@@ -36,7 +37,7 @@ from .neighbours import CellList, Grid, cell_of, n_segments, segment
 STEP_MAX = 0.1  # longest move in one iteration, in dx
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def kernel_sum_gradient(pos, mobile, offsets, g, h, dim, vol, out):
     """sum_j V_j grad_i W_ij (Wendland C2) for every cell-sorted particle i with ``mobile[i]``, over all j != i
     within 2h; 0 for the others. Writes ``out`` (n, 3), 1/m."""

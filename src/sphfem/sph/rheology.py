@@ -24,6 +24,8 @@ import math
 
 import numba as nb
 
+from ..threaded import threaded
+
 NEWTONIAN = 0
 POWER_LAW = 1
 BINGHAM = 2
@@ -56,7 +58,7 @@ def effective_viscosity(law: int, gd: float, mu0: float, K: float, n: float, tau
     return mu if mu < mu_max else mu_max
 
 
-@nb.njit(cache=True, parallel=True)
+@threaded(cache=True)
 def update_viscosity(gdot, fluid, phase, law, prm, rho0, mu):
     """:func:`particle_viscosity` of every particle (the CPU driver; the CUDA one is :mod:`sphfem.sph.gpu`);
     returns the largest mu / rho0 (m^2/s, for the viscous time step)."""

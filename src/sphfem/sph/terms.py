@@ -71,6 +71,7 @@ from typing import NamedTuple
 import numba as nb
 
 from ..state import INTERIOR, NEAR_SURFACE, SPRAY, SURFACE
+from ..threaded import threaded
 from .integrator import FASTMATH, RUN
 from .kernels import MULLER, kernel_f, kernel_lap_visc, kernel_w
 from .neighbours import cell_of, n_segments, near_wet, segment
@@ -121,12 +122,12 @@ def pair_pass_compiled() -> bool:
     """Whether numba's cache holds a compiled :func:`compute_rates` for this source (False: the next run compiles
     it first, about 20 s on 2 cores). Reads numba's cache index (an internal API: where it fails, True)."""
     try:
-        return bool(compute_rates._cache._cache_file._load_index())
+        return bool(compute_rates.current()._cache._cache_file._load_index())
     except Exception:  # numba's internals moved: say nothing rather than fail a run
         return True
 
 
-@nb.njit(cache=True, parallel=True, fastmath=FASTMATH)
+@threaded(cache=True, fastmath=FASTMATH)
 def compute_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, offsets, wet, g, prm, acc,
                   drho, gdot, shift, surf_last, surf):
     """The CPU driver of :func:`particle_rates`: runs of :data:`RUN` particles, in parallel (the CUDA driver is
