@@ -1,6 +1,7 @@
 """Results do not depend on the number of threads: every parallel loop writes only its own rows, and the maxima
 are taken per chunk. The suite's workers run one numba thread each (conftest.py), so this test runs 1 and 2
-threads in processes of their own and asks for the same particles bit for bit."""
+threads in processes of their own and asks for the same particles bit for bit. On one thread the drivers run
+their plain twins (sphfem/threaded.py), so the 1-thread run is also the plain loops against the parallel ones."""
 
 import os
 import subprocess
@@ -38,3 +39,14 @@ def test_one_and_two_threads_give_the_same_particles(tmp_path):
     two = _run(2, tmp_path / "two.npz", case, "particles.dx=0.02")
     for key in ("pos", "vel", "rho", "p", "dt"):
         assert np.array_equal(one[key], two[key]), key
+
+
+def test_one_thread_runs_the_plain_twin():
+    import numba as nb
+
+    from sphfem.sph.neighbours import cell_ids
+
+    assert cell_ids.serial is not cell_ids.parallel
+    assert cell_ids.serial.py_func.__qualname__ == "cell_ids_serial"  # its own entry in numba's cache
+    assert cell_ids.serial.targetoptions.get("parallel") is None and cell_ids.parallel.targetoptions["parallel"]
+    assert cell_ids.current() is (cell_ids.serial if nb.get_num_threads() == 1 else cell_ids.parallel)
