@@ -2,9 +2,10 @@
 
 numba runs a ``prange`` loop through its threading layer even when it has one thread: with the ``workqueue``
 layer (sphfem's default, :mod:`sphfem._threads`) each call then costs about 50 us of launch on this project's host
-(a loop of 2 000 additions: 0.9 us plain, 50 us parallel on one thread; ``benchmarks/threads.py`` has the
-measurement). A step calls some ten such drivers, so a small case stepped on one thread (the test suite's
-workers, a parameter sweep's, ``NUMBA_NUM_THREADS=1``) spent a tenth of its time launching loops. A driver
+(a loop of 2 000 additions: 1 us plain, 46-49 us parallel on one thread; ``benchmarks/launch.py``). A step calls
+some ten such drivers, and a small case stepped on one thread (the test suite's workers, a parameter sweep's,
+``NUMBA_NUM_THREADS=1``) took 5.0-5.8 ms a step with the parallel loops against 4.0-4.7 ms plain (the 2-D tank at
+rest, 3 k particles; docs/performance.md). A driver
 decorated with :func:`threaded` runs its plain twin when numba has one thread and the parallel loop otherwise;
 the twin is the same Python function compiled without ``parallel``, where ``prange`` is ``range``, so both give
 the same numbers (each particle's arithmetic is the same). Only the variant that runs is compiled.
