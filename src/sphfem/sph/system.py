@@ -451,7 +451,6 @@ class FluidSystem:
         )
         self._surf = np.zeros(self.state.n, np.uint8)
         self._vcon = np.zeros((self.state.n, 3))  # the continuity equation's velocities (scratch of _rates)
-        self._arange = np.zeros(0, dtype=np.int64)  # 0 .. n - 1, to tell an unchanged order (scratch of _sort)
         self._eos = EOS[ph.eos]
         self.materials = resolve_materials(case)
         self._rho0, self._law, self._law_prm = phase_tables(self.materials, ph.rho0)
@@ -620,15 +619,10 @@ class FluidSystem:
         order = self.cells.sort(self.state.pos)
         # the counting sort is stable: where no particle changed cells (a tank at rest, most steps) the order is
         # the one the state already has, and copying every array into it again is a tenth of a small case's step
-        if not np.array_equal(order, self._identity(order.shape[0])):
+        if not (order[1:] > order[:-1]).all():  # a permutation that increases is the identity
             self.state = self.state.take(order)
         if self.movers:
             self._locate(self.state)
-
-    def _identity(self, n: int) -> np.ndarray:
-        if self._arange.shape[0] != n:
-            self._arange = np.arange(n, dtype=np.int64)
-        return self._arange
 
     def _rates(self, dt: float = 0.0) -> None:
         """The pair pass at the end of a step of size ``dt`` (0: the first pass)."""
