@@ -60,6 +60,34 @@ def test_poiseuille_between_obstacle_plates(tmp_path):
         assert err < 0.02 * peak, f"t = {sim.t}: error {err / peak:.2%} of the peak"
 
 
+def test_obstacles_may_run_on_beyond_a_periodic_axis(tmp_path):
+    """Along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs on through
+    it): its particles are those inside the tank, the same as the plates cut to the period; a fluid box beyond it,
+    or an obstacle beyond a walled axis, is still refused with one line."""
+    from sphfem.case.load import CaseError
+
+    text = (CASES / "poiseuille_2d.toml").read_text()
+    text = text.replace("size = [1.0e-3, 1.0e-3]", f"size = [1.0e-3, {D + 2 * PLATE}]")
+    text = text.replace("min = [0.0, 0.0]\nmax = [1.0e-3, 1.0e-3]", f"min = [0.0, {PLATE}]\nmax = [1.0e-3, {D + PLATE}]")
+    walls = {}
+    for reach in (0.0, 2.5e-4):  # 0.25 mm = 10 dx of the channel's d/40 beyond each end
+        case_text = text
+        for name, lo, hi in (("floor", 0.0, PLATE), ("roof", D + PLATE, D + 2 * PLATE)):
+            case_text += f'\n[[obstacle]]\nname = "{name}"\nmin = [{-reach}, {lo}]\nmax = [{1.0e-3 + reach}, {hi}]\n'
+        path = tmp_path / f"plates_{reach}.toml"
+        path.write_text(case_text)
+        s = Simulation(load_case(path, ["output.vtk=false"])).state  # built, not run
+        b = (s.fluid == 0) & (s.body >= 0)
+        walls[reach] = np.unique(np.round(s.pos[b, :2] / 1e-9).astype(np.int64), axis=0)
+    assert len(walls[0.0]) > 0 and np.array_equal(walls[0.0], walls[2.5e-4])
+    for bad in (text.replace("min = [0.0, " + str(PLATE), "min = [-2.5e-4, " + str(PLATE)),
+                text + f'\n[[obstacle]]\nname = "out"\nmin = [0.0, {D}]\nmax = [1.0e-3, {D + 3 * PLATE}]\n'):
+        path = tmp_path / "bad.toml"
+        path.write_text(bad)
+        with pytest.raises(CaseError, match="lies outside the tank"):
+            load_case(path)
+
+
 def regularised_channel(y, G, mu, tau_y, m, n=2001):
     """Steady channel flow of the Bingham-Papanastasiou law itself: the shear stress G |y - H| is known, so the
     shear rate solves mu g + tau_y (1 - exp(-m g)) = tau at each height (brentq) and u is its integral."""

@@ -340,11 +340,15 @@ def check_geometry(case: Case) -> None:
     _check_terrain(case)
     boxes = [(f"fluid[{k}]", b.min, b.max) for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max) for k, o in enumerate(case.obstacle)]
+    periodic = case.tank.periodic or [False] * case.dim
     for key, lo, hi in boxes:
         for a in range(case.dim):
             if hi[a] - lo[a] < dx - tol:
                 raise CaseError(f"{key}: extent {hi[a] - lo[a]:g} m along axis {a} is below dx = {dx:g} (min {lo}, max {hi})")
-            if lo[a] < -tol or hi[a] > size[a] + tol:
+            # along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs
+            # on through it: its particles are those inside the tank); a fluid box may not
+            beyond_ok = periodic[a] and key.startswith("obstacle")
+            if (lo[a] < -tol or hi[a] > size[a] + tol) and not beyond_ok:
                 raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
     up = case.up
     for k, b in enumerate(case.fluid):
