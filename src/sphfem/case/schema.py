@@ -64,7 +64,8 @@ class Tank(Section):
     periodic: list[bool] | None = _f(
         None, "per axis: periodic instead of walled (the vertical axis only without vertical gravity: a box "
         "periodic on every axis, a periodic array of bodies); a periodic length must be a multiple of dx and at "
-        "least 6 h")
+        "least 6 h. Obstacles may reach beyond the tank along a periodic axis (a pipe running on through the "
+        "period: its particles inside the tank stand for it; reach beyond by a multiple of dx)")
     lid: bool = _f(False, "close the top with a wall like the floor (channels)")
     lid_velocity: list[float] | None = _f(None, "velocity of the lid's particles (a moving wall, e.g. Couette flow)", "m/s")
     slope: float = _f(
