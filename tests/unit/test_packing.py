@@ -144,3 +144,18 @@ end = 0.1
     mesh.apply_translation([0.2, 0.2, 0.0])
     assert trimesh.proximity.signed_distance(mesh, state.pos[fl]).max() <= 1e-9
     assert state.pos[fl, :2].min() >= 0.0 and state.pos[fl, :2].max() <= 0.4
+
+
+def test_packing_skips_depths_that_cannot_have_changed(monkeypatch):
+    """Packing evaluates a solid's depth again only at points that may have come within DEPTH_MARGIN of it (a
+    depth moves no faster than the point): the settling tube's STL packed with the skip gives the particles it
+    gives evaluating every point every iteration, bit for bit."""
+    import sphfem.sph.system as system
+
+    case = load_case(CASES / "settling_sphere_3d.toml", ["particles.dx=0.01", "particles.relax=4"])
+    packed = []
+    for margin in (float("inf"), system.DEPTH_MARGIN):
+        monkeypatch.setattr(system, "DEPTH_MARGIN", margin)
+        state, _ = build_particles(case)
+        packed.append(state.pos[state.fluid == 1])
+    assert len(packed[0]) > 100 and np.array_equal(packed[0], packed[1])

@@ -47,6 +47,7 @@ SPRAY_DIV = 0.25  # div r below this fraction of dim: spray, not shifted
 SHIFT_MAX = 0.05  # longest shift in one step, in h
 PACKED_GAP = 0.0  # dx: a fluid that is packed starts at every lattice point outside a curved surface or terrain
 PACKED_CLEARANCE = 0.25  # dx: and keeps this far above a terrain while packed (a spacing under the first fluid layer)
+DEPTH_MARGIN = 0.01  # dx: packing evaluates a solid's depth again at points that may have come this close to it
 
 
 @dataclass(slots=True)
@@ -219,6 +220,11 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
     depths = ([(lambda x, o=o: obstacle_depth(o, x), obstacle_bounds(o)) for o in case.obstacle]
               + [(depth, unbounded) for depth, _ in cut_trees])
     size = np.asarray(case.tank.size, float)
+    # where each solid's depth was last evaluated at each point, and what it was: a depth is 1-Lipschitz, so a point
+    # that has moved s since then is at most that depth + s deep, and one that cannot have reached the surface is
+    # not evaluated again (an STL's signed distance, 10 s an iteration for the settling tube's 57 k points, now
+    # only the points near the surface; the same result)
+    seen = [(np.full((len(xf), dim), np.nan), np.full(len(xf), np.inf)) for _ in depths]
 
     def keep(pts):  # back out of the solids: above the ground, outside each shape, inside the tank's walls
         x = pts[:, :dim]
@@ -226,11 +232,16 @@ def pack_fluid(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees, u
             n = terrain.normal(x[:, :2])
             below = np.minimum(depth_below(terrain, x) * n[:, 2] - PACKED_CLEARANCE * dx, 0.0)
             x -= below[:, None] * n
-        for depth, (lo, hi) in depths:
-            near = np.nonzero(np.all((x > np.asarray(lo) - dx) & (x < np.asarray(hi) + dx), axis=1))[0]
+        for (depth, (lo, hi)), (x_seen, d_seen) in zip(depths, seen):
+            near = np.all((x > np.asarray(lo) - dx) & (x < np.asarray(hi) + dx), axis=1)
+            moved = np.linalg.norm(x - x_seen, axis=1)  # NaN (never evaluated): evaluate
+            near &= ~(d_seen + moved < -DEPTH_MARGIN * dx)
+            near = np.nonzero(near)[0]
             if not len(near):  # (trimesh's signed distance fails on no points)
                 continue
             d = depth(x[near])
+            x_seen[near] = x[near]
+            d_seen[near] = d
             hit = d > -1e-6 * dx
             if hit.any():
                 inside = near[hit]
