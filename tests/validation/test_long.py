@@ -187,8 +187,9 @@ def test_settling_disc():
 
 def test_settling_sphere():
     """Issue 13: a sphere sinking on the axis of a tube at Re < 1 reaches Stokes' terminal speed with Haberman &
-    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 15-28 minutes here). Measured +8.2 % (+5.4 % at 5 dx,
-    5-7 % at 6 dx: no longer falling) -- this test fails (docs/validation.md: rigid bodies)."""
+    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 30 minutes here). Measured +5.1 % with the oil packed
+    against the tube (+8.2 % cut from the lattice, +5.4 % at 5 dx and 5-7 % at 6 dx unpacked) -- this test fails
+    (docs/validation.md: rigid bodies)."""
     run_script("validation/settling_sphere.py")
     m = metrics("settling_sphere")
     assert m["status"] == "completed"
