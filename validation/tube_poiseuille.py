@@ -13,6 +13,7 @@ here with trimesh; the oil fills the square inscribed in its wall, cut to the bo
 
     python validation/tube_poiseuille.py                 # a = 4 dx of the sphere case (dx = 2.5 mm), ~5 minutes
     python validation/tube_poiseuille.py --dx 0.0016667  # its a = 6 dx
+    python validation/tube_poiseuille.py --set particles.relax=100 --name _relax   # the oil packed against the tube
 
 Writes validation/results/tube_poiseuille[_NAME].json and .png.
 """
