@@ -338,17 +338,16 @@ def check_geometry(case: Case) -> None:
     _obstacle_shapes(case, 1e-6 * max(size))
     _check_bodies(case, 1e-6 * max(size))
     _check_terrain(case)
-    boxes = [(f"fluid[{k}]", b.min, b.max) for k, b in enumerate(case.fluid)]
-    boxes += [(f"obstacle[{k}]", o.min, o.max) for k, o in enumerate(case.obstacle)]
+    # along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs on through
+    # it: its particles are those inside the tank); a fluid box may not
     periodic = case.tank.periodic or [False] * case.dim
-    for key, lo, hi in boxes:
+    boxes = [(f"fluid[{k}]", b.min, b.max, [False] * case.dim) for k, b in enumerate(case.fluid)]
+    boxes += [(f"obstacle[{k}]", o.min, o.max, periodic) for k, o in enumerate(case.obstacle)]
+    for key, lo, hi, may_reach_beyond in boxes:
         for a in range(case.dim):
             if hi[a] - lo[a] < dx - tol:
                 raise CaseError(f"{key}: extent {hi[a] - lo[a]:g} m along axis {a} is below dx = {dx:g} (min {lo}, max {hi})")
-            # along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs
-            # on through it: its particles are those inside the tank); a fluid box may not
-            beyond_ok = periodic[a] and key.startswith("obstacle")
-            if (lo[a] < -tol or hi[a] > size[a] + tol) and not beyond_ok:
+            if (lo[a] < -tol or hi[a] > size[a] + tol) and not may_reach_beyond[a]:
                 raise CaseError(f"{key}: box min {lo}, max {hi} lies outside the tank {tank}")
     up = case.up
     for k, b in enumerate(case.fluid):

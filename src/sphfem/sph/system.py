@@ -331,8 +331,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     for k, o in enumerate(case.obstacle):
         pts = obstacle_shell(o, dx, layers)
         # along a periodic axis the obstacle may run on beyond the period: its particles inside it stand for it
-        for a in [a for a in range(dim) if periodic[a]]:
-            pts = pts[(pts[:, a] >= 0.0) & (pts[:, a] < size[a])]
+        for a in range(dim):
+            if periodic[a]:
+                pts = pts[(pts[:, a] >= 0.0) & (pts[:, a] < size[a])]
         if o.shape != "box" and (ph.wall_pressure == "mdbc" or laminar):
             ghost = obstacle_ghosts(o, pts)
             if ph.wall_pressure == "mdbc":
