@@ -175,13 +175,26 @@ def main() -> None:
     args = ap.parse_args()
     name = "raster_slope" + ("" if args.dx == 0.01 else f"_{args.dx:g}") + (
         "" if args.width == 0.1 else f"_w{args.width:g}") + "".join(
-        "_" + kv.split("=")[0].split(".")[-1] + f"{float(kv.split('=')[1]):g}" for kv in args.set)
+        "_" + set_label(kv) for kv in args.set)
     root = Path("runs") / name
     root.mkdir(parents=True, exist_ok=True)
     a = run("slope", slope_case(args.dx, args.end, args.width), root / "slope", args.set)
     b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve(), args.width), root / "raster",
             args.set)
     save_run(name, plot, compare(a, b, args.dx))
+
+
+def set_label(kv: str) -> str:
+    """A --set KEY=VALUE as it names the results: the key's last part and the value (numbers as %g;
+    true/false as the bare key, a false one prefixed with "no")."""
+    key, value = kv.split("=", 1)
+    key = key.split(".")[-1]
+    if value.lower() in ("true", "false"):
+        return key if value.lower() == "true" else "no" + key
+    try:
+        return key + f"{float(value):g}"
+    except ValueError:
+        return key + value.strip("'\"")
 
 
 if __name__ == "__main__":
