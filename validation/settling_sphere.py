@@ -6,7 +6,8 @@ sphere on the axis of a long cylinder (Happel & Brenner 1965, ch. 7), F = 6 pi m
 13: a sphere sinking in a viscous fluid at Re < 1 reaches Stokes' terminal velocity with the wall correction for
 the tank): within 5 %.
 
-    python validation/settling_sphere.py [--set KEY=VALUE ...]    # ~15 min on 2 cores (a = 4 dx, 185 k particles)
+    python validation/settling_sphere.py [--set KEY=VALUE ...]    # ~30 min on 2 cores (a = 4 dx, 185 k particles)
+    python validation/settling_sphere.py --set particles.dx=0.002 --name settling_sphere_a5dx    # ~1 h (5 dx)
     python validation/settling_sphere.py --set particles.dx=0.0016667 --name settling_sphere_a6dx    # ~3 h (6 dx)
     python validation/settling_sphere.py --reuse    # measure runs/settling_sphere as it is, if it ran to its end
     python validation/settling_sphere.py --stopped [--set ...]    # ... as far as it got, if it was stopped

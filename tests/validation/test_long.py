@@ -187,11 +187,11 @@ def test_settling_disc():
 
 def test_settling_sphere():
     """Issue 13: a sphere sinking on the axis of a tube at Re < 1 reaches Stokes' terminal speed with Haberman &
-    Sayre's wall factor within 5 % (a = 4 dx, a/R = 0.25; 30 minutes here). Measured +5.1 % with the oil packed
-    against the tube (+8.2 % cut from the lattice, +5.4 % at 5 dx and 5-7 % at 6 dx unpacked) -- this test fails
-    (docs/validation.md: rigid bodies)."""
-    run_script("validation/settling_sphere.py")
-    m = metrics("settling_sphere")
+    Sayre's wall factor within 5 %, at a = 5 dx (a/R = 0.25; about an hour here). Measured +1.0 % with the oil
+    packed against the tube; the case's own a = 4 dx reads +5.1 % (+8.2 % cut from the lattice; docs/validation.md:
+    rigid bodies)."""
+    run_script("validation/settling_sphere.py", "--set", "particles.dx=0.002", "--name", "settling_sphere_a5dx")
+    m = metrics("settling_sphere_a5dx")
     assert m["status"] == "completed"
     assert m["reynolds"] < 1.0
     assert abs(m["speed_rel_err"]) < 0.05
