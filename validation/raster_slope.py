@@ -166,6 +166,19 @@ def plot(ax, results) -> None:
     ax.legend(fontsize=8)
 
 
+def set_label(kv: str) -> str:
+    """A --set KEY=VALUE as it names the results: the key's last part and the value (numbers as %g;
+    true/false as the bare key, a false one prefixed with "no")."""
+    key, value = kv.split("=", 1)
+    key = key.split(".")[-1]
+    if value.lower() in ("true", "false"):
+        return key if value.lower() == "true" else "no" + key
+    try:
+        return key + f"{float(value):g}"
+    except ValueError:
+        return key + value.strip("'\"")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--dx", type=float, default=0.01)
@@ -182,19 +195,6 @@ def main() -> None:
     b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve(), args.width), root / "raster",
             args.set)
     save_run(name, plot, compare(a, b, args.dx))
-
-
-def set_label(kv: str) -> str:
-    """A --set KEY=VALUE as it names the results: the key's last part and the value (numbers as %g;
-    true/false as the bare key, a false one prefixed with "no")."""
-    key, value = kv.split("=", 1)
-    key = key.split(".")[-1]
-    if value.lower() in ("true", "false"):
-        return key if value.lower() == "true" else "no" + key
-    try:
-        return key + f"{float(value):g}"
-    except ValueError:
-        return key + value.strip("'\"")
 
 
 if __name__ == "__main__":
