@@ -10,7 +10,7 @@ record (src/sphfem/reference/buchner_2002_pressure_P1.csv):
 
 Writes validation/results/buchner_2d.png and .json.
 
-    python validation/buchner_2d.py [--resolution 100] [--out runs/validation_buchner] [--physics KEY=VALUE ...]
+    python validation/buchner_2d.py [--resolution 100] [--out runs/validation_buchner] [--set KEY=VALUE ...] [--name NAME]
 """
 
 from __future__ import annotations
@@ -70,9 +70,10 @@ def main() -> None:
     ap.add_argument("--out", default=None)
     ap.add_argument("--end", type=float, default=1.8)
     ap.add_argument("--set", action="append", default=[], help="case override KEY=VALUE")
+    ap.add_argument("--name", default="buchner_2d", help="the results' name in validation/results")
     args = ap.parse_args()
     m = run(args.resolution, args.out or f"runs/validation_buchner_{args.resolution}", args.set, args.end)
-    save_run("buchner_2d", plot, m, figsize=(7, 4.2))
+    save_run(args.name, plot, m, figsize=(7, 4.2))
 
 
 if __name__ == "__main__":

@@ -102,8 +102,10 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--towed", action="store_true")
+    ap.add_argument("--name", default=None, help="the results' name in validation/results (default "
+                    "settling_disc, or settling_disc_towed with --towed)")
     args = ap.parse_args()
     if args.towed:
-        save_run("settling_disc_towed", plot_towed, towed(args.set))
+        save_run(args.name or "settling_disc_towed", plot_towed, towed(args.set))
     else:
-        save_run("settling_disc", plot, run(args.set))
+        save_run(args.name or "settling_disc", plot, run(args.set))

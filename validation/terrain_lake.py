@@ -5,7 +5,7 @@ against sqrt(g H) (H = 0.12 m) every 0.1 s, the probes' pressures over the last 
 and the lowest fluid particle's height above the ground. Targets (issue 12): after settling, the largest speed
 below 1 % of sqrt(g H), the probe pressures within 2 % of hydrostatic, no particle below the terrain.
 
-    python validation/terrain_lake.py [--set KEY=VALUE ...]    # ~1 min on 2 cores
+    python validation/terrain_lake.py [--set KEY=VALUE ...] [--name NAME]    # ~3-5 min on 2 cores
 """
 
 from __future__ import annotations
@@ -68,4 +68,6 @@ def plot(ax, results) -> None:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--set", action="append", default=[])
-    save_run("terrain_lake", plot, run(ap.parse_args().set))
+    ap.add_argument("--name", default="terrain_lake", help="the results' name in validation/results")
+    args = ap.parse_args()
+    save_run(args.name, plot, run(args.set))
