@@ -13,9 +13,9 @@ here with trimesh; the oil fills the square inscribed in its wall, cut to the bo
 
     python validation/tube_poiseuille.py                 # a = 4 dx of the sphere case (dx = 2.5 mm), ~5 minutes
     python validation/tube_poiseuille.py --dx 0.0016667  # its a = 6 dx
-    python validation/tube_poiseuille.py --set particles.relax=100 --name _relax   # the oil packed against the tube
+    python validation/tube_poiseuille.py --set particles.relax=100 --name tube_poiseuille_relax   # packed
 
-Writes validation/results/tube_poiseuille[_NAME].json and .png.
+Writes validation/results/NAME.json and .png (NAME: tube_poiseuille unless --name says).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from common import save
+from common import save_run
 
 R, R_OUT, SIDE, NU, U0 = 0.04, 0.065, 0.14, 0.02, 0.1
 CENTRE = SIDE / 2
@@ -71,7 +71,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--dx", type=float, default=0.0025)
     ap.add_argument("--end", type=float, default=0.2, help="s (the slowest mode decays in R^2 / (5.78 nu) = 0.014 s)")
-    ap.add_argument("--name", default="")
+    ap.add_argument("--name", default="tube_poiseuille", help="the results' name in validation/results")
     ap.add_argument("--set", action="append", default=[], help="a case key, KEY=VALUE")
     args = ap.parse_args()
 
@@ -83,7 +83,7 @@ def main() -> None:
     dx = args.dx
     length = 12 * dx  # the period must hold 3 kernel supports 2h: 12 dx covers h up to 2 dx
     g = 4.0 * NU * U0 / R**2  # the centre speed U0 = 0.1 m/s, as the sphere's settling speed
-    out = Path(f"runs/tube_poiseuille{args.name}")
+    out = Path("runs") / args.name
     out.mkdir(parents=True, exist_ok=True)
     tube = trimesh.creation.annulus(r_min=R, r_max=R_OUT, height=length + 10 * dx, sections=256)  # 5 dx beyond each end
     tube.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, [0, 1, 0]))  # its axis along x
@@ -111,21 +111,20 @@ def main() -> None:
         "curvature_fit_over_exact": float(B / (g / (4 * NU))),
         "R_eff_from_profile_over_R": float(math.sqrt(A / B) / R),
         "R_eff_from_profile_minus_R_over_dx": float((math.sqrt(A / B) - R) / dx),
+        "_r": r, "_w": w,
     }
-    import matplotlib
+    save_run(args.name, plot, metrics)
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
-    ax.plot(r / R, w, ",", alpha=0.5, label="SPH particles")
+def plot(ax, results) -> None:
+    m = results[0]
+    ax.plot(m["_r"] / R, m["_w"], ",", alpha=0.5, label="SPH particles")
     rr = np.linspace(0, 1, 50)
-    ax.plot(rr, g / (4 * NU) * R**2 * (1 - rr**2), "k--", label="Poiseuille, no slip at R")
+    ax.plot(rr, m["g"] / (4 * NU) * R**2 * (1 - rr**2), "k--", label="Poiseuille, no slip at R")
     ax.set_xlabel("r / R")
     ax.set_ylabel("axial speed (m/s)")
-    ax.set_title(f"Poiseuille flow in the STL tube, R = {R / dx:.0f} dx")
+    ax.set_title(f"Poiseuille flow in the STL tube, R = {m['R_over_dx']:.0f} dx")
     ax.legend()
-    save(f"tube_poiseuille{args.name}", fig, metrics)
 
 
 if __name__ == "__main__":
