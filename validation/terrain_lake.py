@@ -61,7 +61,7 @@ def plot(ax, results) -> None:
         ax.semilogy(tr["t"], tr["vrms"], label="RMS speed / sqrt(gH)")
     ax.axhline(0.01, color="k", ls="--", lw=1, label="target 1 %")
     ax.set_xlabel("t (s)")
-    ax.set_title("lake at rest on a bumpy raster, dx = 0.02 m")
+    ax.set_title(f"lake at rest on a bumpy raster, dx = {results[0]['dx']:g} m")
     ax.legend(fontsize=8)
 
 
