@@ -7,8 +7,8 @@ against the water's 0.12 m (in dx), what the fit gives at the lake's probe heigh
 against rho g (0.12 - z), and the largest and RMS speed against sqrt(g H). Writes validation/results/
 surface_level.json and .png.
 
-    python validation/surface_level.py                  # 2-D, dx = 0.01, 0.005, 0.0025 m: ~2 min
-    python validation/surface_level.py --3d             # also 3-D, 0.3 x 0.3 m, dx = 0.01, cubic and bcc: +15 min
+    python validation/surface_level.py                  # 2-D, dx = 0.01, 0.005, 0.0025 m: ~5 min
+    python validation/surface_level.py --3d             # also 3-D, 0.3 x 0.3 m, dx = 0.01, cubic and bcc: +21 min
 """
 
 from __future__ import annotations
