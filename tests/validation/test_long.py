@@ -153,6 +153,21 @@ def test_terrain_lake_at_rest():
         assert abs(m[f"{name}_rel_err"]) < 0.02
 
 
+def test_surface_level():
+    """Issue 12, what the lake's probes read: in a 2-D tank of the lake's depth at rest, the pressure's zero level
+    comes to the surface as dx falls (1.5, 0.31, 0.14 mm off at dx = 0.01, 0.005, 0.0025 m), and at the finest
+    the lake's targets hold: the pressure within 2 % of rho g (H - z) at its probe heights, the largest speed
+    below 1 % of sqrt(gH) (measured +1.5 / +1.4 / +1.2 %, 0.34 %; docs/validation.md)."""
+    run_script("validation/surface_level.py", "--3d")  # writes the 3-D rows too, as committed
+    runs = sorted((r for r in metrics("surface_level")["runs"] if r["dim"] == 2), key=lambda r: -r["dx"])
+    off = [abs(r["level_offset_dx"] * r["dx"]) for r in runs]
+    assert off[0] > off[1] > off[2]
+    finest = runs[-1]
+    assert finest["vmax_over_sqrt_gH"] < 0.01
+    for z in ("0.03", "0.06", "0.09"):
+        assert abs(finest[f"p_at_{z}_rel_err"]) < 0.02
+
+
 def test_raster_in_raster_out():
     """Issue 12: a raster of a plane tilted at 20 degrees gives the run of tank.slope = 20: the fronts within one
     dx (from 0.1 s on; at t = 0 the blocks' ends differ in shape by 1.6 dx), the same mass. Measured: 1.08 dx at
