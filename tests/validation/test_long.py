@@ -135,7 +135,7 @@ def test_validate_quick(tmp_path):
 def test_slope_dam_break():
     """Issue 12: the front down a frictionless slope within 10 % of the ideal-fluid front of Ancey et al. (2008)
     over the part of the run it covers, at 10 and 30 degrees (finest resolution). Measured: 15 % at the start of
-    that part, 7.5-7.8 % at the end -- this test fails (docs/validation.md)."""
+    that part, 7.5-7.8 % at the end (13.2-13.8 % at H/dx = 80) -- this test fails (docs/validation.md)."""
     run_script("validation/slope_dam_break.py")
     finest = [r for r in metrics("slope_dam_break")["runs"] if r["resolution_H_over_dx"] == 40]
     for r in finest:
@@ -144,7 +144,8 @@ def test_slope_dam_break():
 
 def test_terrain_lake_at_rest():
     """Issue 12: a lake on a bumpy raster settles: largest speed below 1 % of sqrt(gH), probes within 2 % of
-    hydrostatic, no particle below the ground. Measured: the speeds do not settle -- this test fails."""
+    hydrostatic, no particle below the ground. Measured: the speeds do not settle (largest 5.8 %), the bump's probe
+    +9.4 % (at dx = 0.01: 3.2 % and +4.3 %, a flat tank's; test_surface_level) -- this test fails."""
     run_script("validation/terrain_lake.py")
     m = metrics("terrain_lake")
     assert m["lowest_above_ground_m"] > 0.0
