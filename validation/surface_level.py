@@ -26,15 +26,16 @@ H, G, RHO = 0.12, 9.81, 1000.0
 PROBES = (0.03, 0.06, 0.09)  # m: the lake's p_deep, p_mid, p_bump heights
 
 
-def run(dim: int, dx: float, lattice: str = "cubic") -> dict:
+def run(dim: int, dx: float, lattice: str | None = None) -> dict:
+    """One tank: 2-D on the square lattice, 3-D on ``lattice`` (particles.lattice)."""
     width = 0.6 if dim == 2 else 0.3
     size = [width, 2 * H] if dim == 2 else [width, width, 2 * H]
-    particles = {"dx": dx} if dim == 2 else {"dx": dx, "lattice": lattice}
+    particles = {"dx": dx} if lattice is None else {"dx": dx, "lattice": lattice}
     end = 1.0 if dim == 2 else 2.0
     case = load_case({"dim": dim, "particles": particles, "tank": {"size": size},
                       "fluid": [{"min": [0.0] * dim, "max": [*size[:-1], H]}], "time": {"end": end},
                       "output": {"vtk": False}})
-    sim = Simulation(case, f"runs/surface_level_{dim}d_{dx:g}_{lattice}")
+    sim = Simulation(case, f"runs/surface_level_{dim}d_{dx:g}_{lattice or 'square'}")
     summary = sim.run(progress=False)
     st = sim.fluid.state
     fl = st.fluid == 1
@@ -45,7 +46,7 @@ def run(dim: int, dx: float, lattice: str = "cubic") -> dict:
         inner &= (x[:, k] > 2 * dx) & (x[:, k] < width - 2 * dx)
     b, a = np.polyfit(z[inner], p[inner], 1)
     speed = np.linalg.norm(st.vel[fl], axis=1) / math.sqrt(G * H)
-    m = {"dim": dim, "dx": dx, "lattice": lattice if dim == 3 else "square", "status": summary["status"],
+    m = {"dim": dim, "dx": dx, "lattice": lattice or "square", "status": summary["status"],
          "t_end": end, "n_fluid": int(fl.sum()), "slope_over_rho_g": float(-b / (RHO * G)),
          "level_offset_dx": float((-a / b - H) / dx), "top_particle_below_H_dx": float((H - top) / dx),
          "vmax_over_sqrt_gH": float(speed.max()), "vrms_over_sqrt_gH": float(np.sqrt(np.mean(speed**2))),
