@@ -151,22 +151,28 @@ def test_cuda_without_a_gpu_is_one_line(tmp_path):
 
 def test_kernels_compile_for_an_h100():
     """Every kernel compiles to PTX for compute capability 9.0 (an H100) through numba-cuda's real compiler, which
-    needs NVVM and NVRTC but no GPU (skipped where those libraries are missing)."""
+    needs NVVM and NVRTC but no GPU (skipped where those libraries are missing: ``pip install
+    nvidia-cuda-nvrtc-cu12 nvidia-cuda-nvcc-cu12``)."""
     code = ("from sphfem.case import load_case; from sphfem.simulation import Simulation; "
-            "from sphfem.sph.gpu import compile_ptx, KERNELS; import json\n"
+            "from sphfem.sph.gpu import compile_ptx, rates_ptx, float64_instructions, KERNELS; import json\n"
             "try:\n"
             f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['particles.dx=0.05']), None)\n"
             "    sizes = compile_ptx(sim.fluid)\n"
             "except Exception as exc:\n"
             "    print('SKIP', type(exc).__name__, str(exc).splitlines()[0]); raise SystemExit(0)\n"
             "assert sorted(sizes) == sorted(KERNELS), sizes\n"
+            "sizes['f64'] = {k: float64_instructions(v) for k, v in rates_ptx(sim.fluid).items()}\n"
             "print(json.dumps(sizes))")
     proc = _without_simulator(code)
     assert proc.returncode == 0, proc.stderr[-2000:]
     if proc.stdout.startswith("SKIP"):
         pytest.skip(proc.stdout.strip())
     sizes = json.loads(proc.stdout.strip().splitlines()[-1])
+    f64 = sizes.pop("f64")
     assert all(v > 1000 for v in sizes.values()), sizes
+    # compute.precision = 'float32': its rates kernel holds no float64 arithmetic (measured 0 against 351 in the
+    # float64 build's)
+    assert f64["float32"] == 0 and f64["float64"] > 100, f64
 
 
 @pytest.mark.gpu

@@ -352,6 +352,9 @@ class Compute(Section):
     device: Literal["cpu", "cuda"] = _f(
         "cpu", "where the fluid steps: 'cpu' (numba, all cores) or 'cuda' (an NVIDIA GPU through numba-cuda; "
         "the particles stay on the GPU between outputs)")
+    precision: Literal["float64", "float32"] = _f(
+        "float64", "arithmetic of the pair pass: 'float64', or 'float32' (mixed precision for GPUs whose float64 is "
+        "slow: the pair pass in float32, the particle state and the time integration in float64; docs/performance.md)")
 
 
 class MeshSpec(Section):

@@ -271,6 +271,34 @@ def _k_rates(pos, vel, vcon, rho, mass, p, fluid, phase, rho0, face, faces, mu, 
                drho, gdot, shift, surf_last, surf)
 
 
+def _k_to32(pos, vel, vcon, rho, mass, p, mu, lo0, lo1, lo2, pos32, vel32, vcon32, rho32, mass32, p32, mu32):
+    """The float32 pass's inputs (``compute.precision = 'float32'``, :mod:`sphfem.sph.mixed`): positions from the
+    grid's lower corner."""
+    for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
+        pos32[i, 0] = pos[i, 0] - lo0
+        pos32[i, 1] = pos[i, 1] - lo1
+        pos32[i, 2] = pos[i, 2] - lo2
+        for d in range(3):
+            vel32[i, d] = vel[i, d]
+            vcon32[i, d] = vcon[i, d]
+        rho32[i] = rho[i]
+        mass32[i] = mass[i]
+        p32[i] = p[i]
+        mu32[i] = mu[i]
+
+
+def _k_from32(acc32, drho32, gdot32, shift32, mu32, fluid, wetting, acc, drho, gdot, shift, mu):
+    """The float32 pass's rates into the float64 state (boundary particles' viscosity too where it wrote them)."""
+    for i in range(cuda.grid(1), acc.shape[0], cuda.gridsize(1)):
+        for d in range(3):
+            acc[i, d] = acc32[i, d]
+            shift[i, d] = shift32[i, d]
+        drho[i] = drho32[i]
+        gdot[i] = gdot32[i]
+        if wetting and fluid[i] == 0:
+            mu[i] = mu32[i]
+
+
 def _k_kick_drift(pos, vel, acc, rho, drho, p, fluid, phase, dt, eid, rho0, c0, gamma, lo, hi, periodic, guard,
                   rho_lo, rho_hi, flag, shift, shift_coef, shift_max, surf, surface_floor, n_flagged):
     for i in range(cuda.grid(1), pos.shape[0], cuda.gridsize(1)):
@@ -326,7 +354,7 @@ def _k_viscosity(gdot, fluid, phase, law, prm, rho0, mu, top):
 
 
 KERNELS = ("fill", "cells", "scan", "scatter", "rank", "permute", "wet", "vcon", "rates", "kick_drift", "kick",
-           "viscosity", "row_of_pid", "rows_of", "take_rows", "put_rows", "inlet")
+           "viscosity", "row_of_pid", "rows_of", "take_rows", "put_rows", "inlet", "to32", "from32")
 _compiled: dict = {}
 
 
@@ -354,7 +382,8 @@ class DeviceFluid:
     """
 
     def __init__(self, grid: GridArgs, rho0: np.ndarray, faces: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                 periodic: np.ndarray, guard: np.ndarray, kick_rho0: np.ndarray | None = None):
+                 periodic: np.ndarray, guard: np.ndarray, kick_rho0: np.ndarray | None = None,
+                 precision: str = "float64"):
         problem = unavailable()
         if problem is not None:
             raise RuntimeError(problem)
@@ -377,6 +406,17 @@ class DeviceFluid:
         self.host_current = True  # the host copy does
         self.n_movers = 0  # particles the couplings move (set_movers)
         self.copied = 0  # bytes copied between host and device so far
+        self.mixed = None  # float32 pair pass: its kernels' module, scalars, tables and scratch arrays
+        if precision == "float32":
+            from ..precision import module
+            from .mixed import grid32
+
+            self.mixed = module("sph.gpu", "float32")
+            self.mixed_terms = module("sph.terms", "float32")
+            self.grid32 = grid32(grid, module("sph.neighbours", "float32"))
+            self.lo = (grid.lo0, grid.lo1, grid.lo2)
+            self.rho0_32 = cuda.to_device(np.ascontiguousarray(rho0, dtype=np.float32))
+            self.faces32 = cuda.to_device(self._faces32(faces))
 
     # -- host <-> device -------------------------------------------------------------------------------------
     def upload(self, state: Particles, surf_last: np.ndarray) -> None:
@@ -468,6 +508,24 @@ class DeviceFluid:
         """The planes of the no-slip term, after the movers have moved theirs."""
         self.faces.copy_to_device(np.ascontiguousarray(faces, dtype=np.float64))
         self.copied += faces.nbytes
+        if self.mixed is not None:
+            self.faces32.copy_to_device(self._faces32(faces))
+
+    def _faces32(self, faces: np.ndarray) -> np.ndarray:
+        """The planes n . x = c for positions taken from the grid's lower corner, in float32."""
+        out = np.array(faces, dtype=np.float64)
+        out[:, 3] -= out[:, :3] @ np.asarray(self.lo)
+        return np.ascontiguousarray(out, dtype=np.float32)
+
+    def _scratch32(self) -> dict:
+        """The float32 pass's arrays, for the current particle count."""
+        if getattr(self, "_s32n", -1) != self.n:
+            self._s32n = self.n
+            v3 = lambda: cuda.device_array((self.n, 3), dtype=np.float32)  # noqa: E731
+            v1 = lambda: cuda.device_array(self.n, dtype=np.float32)  # noqa: E731
+            self._s32 = {"pos": v3(), "vel": v3(), "vcon": v3(), "acc": v3(), "shift": v3(), "rho": v1(),
+                         "mass": v1(), "p": v1(), "mu": v1(), "drho": v1(), "gdot": v1()}
+        return self._s32
 
     def kick_drift(self, dt, eid, c0, gamma, rho_lo, rho_hi, shift_coef, shift_max, surface_floor) -> int:
         """First half kick and drift of every particle; returns how many fluid particles it flagged."""
@@ -484,9 +542,22 @@ class DeviceFluid:
         a = self.a
         _launch("wet", self.n_cells, a["fluid"], self.offsets, self.wet)
         _launch("vcon", self.n, a["vel"], a["acc"], a["fluid"], 0.5 * dt, self._vcon)
-        _launch("rates", self.n, a["pos"], a["vel"], self._vcon, a["rho"], a["mass"], a["p"], a["fluid"], a["phase"],
-                self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.wet, self.grid, prm, a["acc"], a["drho"],
-                a["gdot"], a["shift"], a["surf"], self.surf_last)
+        if self.mixed is not None:  # in float32 (sph.mixed)
+            from .mixed import params32
+
+            b = self._scratch32()
+            _launch("to32", self.n, a["pos"], a["vel"], self._vcon, a["rho"], a["mass"], a["p"], a["mu"], *self.lo,
+                    b["pos"], b["vel"], b["vcon"], b["rho"], b["mass"], b["p"], b["mu"])
+            self.mixed._launch("rates", self.n, b["pos"], b["vel"], b["vcon"], b["rho"], b["mass"], b["p"], a["fluid"],
+                               a["phase"], self.rho0_32, a["face"], self.faces32, b["mu"], self.offsets, self.wet,
+                               self.grid32, params32(prm, self.mixed_terms), b["acc"], b["drho"], b["gdot"],
+                               b["shift"], a["surf"], self.surf_last)
+            _launch("from32", self.n, b["acc"], b["drho"], b["gdot"], b["shift"], b["mu"], a["fluid"], prm.wetting,
+                    a["acc"], a["drho"], a["gdot"], a["shift"], a["mu"])
+        else:
+            _launch("rates", self.n, a["pos"], a["vel"], self._vcon, a["rho"], a["mass"], a["p"], a["fluid"],
+                    a["phase"], self.rho0, a["face"], self.faces, a["mu"], self.offsets, self.wet, self.grid, prm,
+                    a["acc"], a["drho"], a["gdot"], a["shift"], a["surf"], self.surf_last)
         a["surf"], self.surf_last = self.surf_last, a["surf"]
 
     def viscosity(self, law: np.ndarray, prm: np.ndarray) -> float:
@@ -550,7 +621,38 @@ def kernel_args(fluid) -> dict[str, tuple]:
         "put_rows": (index, np.zeros((2, 6)), a["pos"], a["vel"]),
         "viscosity": (a["gdot"], a["fluid"], a["phase"], fluid._law, fluid._law_prm, fluid._rho0, a["mu"],
                       np.zeros(2)),
+        "to32": (a["pos"], a["vel"], a["vel"], a["rho"], a["mass"], a["p"], a["mu"], 0.0, 0.0, 0.0,
+                 *(a[name].astype(np.float32) for name in ("pos", "vel", "vel", "rho", "mass", "p", "mu"))),
+        "from32": (*(a[name].astype(np.float32) for name in ("acc", "drho", "gdot", "shift", "mu")), a["fluid"], True,
+                   a["acc"], a["drho"], a["gdot"], a["shift"], a["mu"]),
     }
+
+
+def rates32_args(fluid) -> tuple:
+    """The float32 rates kernel's arguments (:mod:`sphfem.sph.mixed`), from a FluidSystem's host arrays."""
+    from ..precision import module
+    from .mixed import grid32, params32
+
+    s = fluid.state
+    f32 = lambda x: np.ascontiguousarray(x, dtype=np.float32)  # noqa: E731
+    return (f32(s.pos), f32(s.vel), f32(s.vel), f32(s.rho), f32(s.mass), f32(s.p), s.fluid, s.phase, f32(fluid._rho0),
+            s.face, f32(fluid._faces), f32(s.mu), fluid.cells.offsets, fluid._wet,
+            grid32(fluid._grid_args, module("sph.neighbours", "float32")),
+            params32(fluid.params, module("sph.terms", "float32")), f32(s.acc), f32(s.drho), f32(s.gdot),
+            f32(s.shift), s.surf, s.surf)
+
+
+def float64_instructions(ptx: str) -> int:
+    """How many float64 arithmetic instructions a PTX listing holds (add, sub, mul, fma, div, sqrt, min, max,
+    neg, abs, rcp ... of type .f64; loads, stores and conversions not counted)."""
+    ops = ("add", "sub", "mul", "fma", "div", "sqrt", "min", "max", "neg", "abs", "rcp", "mad", "setp")
+    count = 0
+    for line in ptx.splitlines():
+        word = line.strip().split(" ", 1)[0].split("\t", 1)[0]
+        parts = word.split(".")
+        if parts and parts[0] in ops and "f64" in parts:
+            count += 1
+    return count
 
 
 def compile_ptx(fluid, cc: tuple[int, int] = (9, 0)) -> dict[str, int]:
@@ -560,4 +662,16 @@ def compile_ptx(fluid, cc: tuple[int, int] = (9, 0)) -> dict[str, int]:
     for name, args in kernel_args(fluid).items():
         ptx, _ = cuda.compile_ptx(globals()[f"_k_{name}"], tuple(nb.typeof(x) for x in args), cc=cc)
         out[name] = len(ptx)
+    return out
+
+
+def rates_ptx(fluid, cc: tuple[int, int] = (9, 0)) -> dict[str, str]:
+    """The PTX of the rates kernel in float64 and in float32 (``compute.precision``), for compute capability
+    ``cc`` (no GPU needed; NVVM and NVRTC are)."""
+    from ..precision import module
+
+    out = {}
+    for name, mod, args in (("float64", globals(), kernel_args(fluid)["rates"]),
+                            ("float32", vars(module("sph.gpu", "float32")), rates32_args(fluid))):
+        out[name], _ = cuda.compile_ptx(mod["_k_rates"], tuple(nb.typeof(x) for x in args), cc=cc)
     return out

@@ -501,6 +501,11 @@ class FluidSystem:
         self.skip_idle_walls = True
         self._grid_args = self.grid.args
         self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(laminar)
+        self._rates32 = None
+        if case.compute.precision == "float32":  # the pair pass in float32 (sph.mixed)
+            from .mixed import Float32Rates
+
+            self._rates32 = Float32Rates()
         self._rated = False  # no pair pass yet (the wall pressure's first update covers every wall particle)
         mirrored = np.array([[not p, not p] for p in d.periodic[: d.dim]], dtype=bool)
         mirrored[d.dim - 1, 1] = case.tank.lid
@@ -534,7 +539,7 @@ class FluidSystem:
             from .gpu import DeviceFluid
 
             self._gpu = DeviceFluid(self._grid_args, self._rho0, self._faces, d.domain_lo, self._limit_hi, d.periodic,
-                                    self._guard, self._kick_rho0)
+                                    self._guard, self._kick_rho0, case.compute.precision)
             # the couplings' particles in a compact host copy, in a fixed order (their ids never change)
             pids = np.concatenate([c.pids for c in self.movers]) if self.movers else np.zeros(0, np.int64)
             self._gpu.set_movers(pids, self._next_pid)
@@ -655,9 +660,13 @@ class FluidSystem:
         if self._vcon.shape[0] != s.n:
             self._vcon = np.zeros((s.n, 3))
         continuity_velocity(s.vel, s.acc, s.fluid, 0.5 * dt, self._vcon)
-        compute_rates(s.pos, s.vel, self._vcon, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face, self._faces,
-                      s.mu, self.cells.offsets, self._wet, self._grid_args, self.params, s.acc, s.drho, s.gdot, s.shift,
-                      s.surf, self._surf)
+        if self._rates32 is not None:
+            self._rates32(s, self._vcon, self._rho0, self._faces, self.cells.offsets, self._wet, self._grid_args,
+                          self.params, self._surf)
+        else:
+            compute_rates(s.pos, s.vel, self._vcon, s.rho, s.mass, s.p, s.fluid, s.phase, self._rho0, s.face,
+                          self._faces, s.mu, self.cells.offsets, self._wet, self._grid_args, self.params, s.acc, s.drho,
+                          s.gdot, s.shift, s.surf, self._surf)
         s.surf, self._surf = self._surf, s.surf
         if self._rheology:
             self._nu = update_viscosity(s.gdot, s.fluid, s.phase, self._law, self._law_prm, self._rho0, s.mu)
