@@ -1,5 +1,6 @@
 """GPU throughput (issue 11): particle-steps/s and pairs/s of SPHERIC Test 2 on the CUDA backend from 0.1 M to
-10 M particles, with the card's name, and the 2-core CPU at the smallest size for the ratio (same run).
+10 M particles, with the card's name, in float64 and with the float32 pair pass (``compute.precision``), and the
+2-core CPU at the smallest size for the ratio (same run).
 
 Needs an NVIDIA GPU (numba-cuda); without one it says why in one line and exits 2. Writes
 benchmarks/results/gpu.json.
@@ -30,9 +31,10 @@ def main() -> int:
         return 2
     out = {"device": device_name(), "runs": []}
     for size in (float(v) for v in args.sizes.split(",")):
-        row = bench(int(size), args.steps, device="cuda")
-        out["runs"].append(row)
-        print(json.dumps(row), flush=True)
+        for precision in ("float64", "float32"):
+            row = bench(int(size), args.steps, device="cuda", precision=precision)
+            out["runs"].append(row)
+            print(json.dumps(row), flush=True)
     if args.cpu_size > 0:
         out["cpu"] = bench(int(args.cpu_size), max(3, args.steps // 4), device="cpu")
         print(json.dumps(out["cpu"]), flush=True)

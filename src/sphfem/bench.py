@@ -16,8 +16,9 @@ from .case.load import load_case
 from .sph.neighbours import walk_pairs
 
 
-def spheric_case(particles: int, steps: int, device: str = "cpu"):
-    """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles, on ``device``."""
+def spheric_case(particles: int, steps: int, device: str = "cpu", precision: str = "float64"):
+    """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles, on ``device``, its pair
+    pass in ``precision``."""
     from .sph.system import build_particles
 
     text = resources.files("sphfem").joinpath("cases/spheric_test2.toml").read_text()
@@ -27,15 +28,16 @@ def spheric_case(particles: int, steps: int, device: str = "cpu"):
         n = build_particles(case)[0].n
         dx *= (n / particles) ** (1.0 / 2.7)
     return load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false",
-                            f'compute.device="{device}"'])
+                            f'compute.device="{device}"', f'compute.precision="{precision}"'])
 
 
-def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: str = "cpu") -> dict:
+def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: str = "cpu",
+          precision: str = "float64") -> dict:
     """Throughput of ``steps`` timed steps after ``warmup`` (compile) steps; on a GPU the timed steps include the
     one device synchronisation per step that the time step needs."""
     from .simulation import Simulation, device_label
 
-    case = spheric_case(particles, warmup + steps, device)
+    case = spheric_case(particles, warmup + steps, device, precision)
     t0 = time.perf_counter()
     sim = Simulation(case)
     for _ in range(warmup):
@@ -68,4 +70,5 @@ def bench(particles: int = 150_000, steps: int = 20, warmup: int = 2, device: st
         "threads": nb.get_num_threads(),
         "threading_layer": nb.threading_layer(),
         "device": device_label(case),
+        "precision": precision,
     }

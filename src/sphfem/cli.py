@@ -328,8 +328,8 @@ def cmd_bench(args) -> int:
     from . import rates
     from .bench import bench
 
-    result = bench(args.particles, args.steps, device=args.device)
-    if args.device == "cpu":  # the run-time estimates of `sphfem check` are the CPU's
+    result = bench(args.particles, args.steps, device=args.device, precision=args.precision)
+    if args.device == "cpu" and args.precision == "float64":  # the run-time estimates of `sphfem check` are the CPU's
         rates.record(rates.sph_key(3, numba.get_num_threads()), result["particle_steps_per_s"])
     print(json.dumps(result))
     return 0
@@ -388,6 +388,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--particles", type=int, default=150_000, help="approximate particle count (default 150000)")
     b.add_argument("--steps", type=int, default=20, help="timed steps after warm-up (default 20)")
     b.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="where the fluid steps (default cpu)")
+    b.add_argument("--precision", choices=("float64", "float32"), default="float64",
+                   help="arithmetic of the pair pass (compute.precision; default float64)")
     b.set_defaults(func=cmd_bench)
     return p
 
