@@ -7,12 +7,15 @@ errors against the analytic solution or the experiment and the two runs' differe
   rho g (H - z), the largest speed against sqrt(g H), the probes' largest difference between the runs;
 * the shipped 3-D tank at rest (0.4 m of water, dx = 0.02 m, 0.8 s): the floor probe and the largest speed;
 * the shipped dam break (Martin & Moyce, a / dx = 20 and 40, to T = 6): the RMS of Z(T) for T <= 3 against both
-  data sets, the late front speed, and the largest difference of the two fronts in dx.
+  data sets, the late front speed, and the largest difference of the two fronts in dx;
+* with ``--spheric``, SPHERIC Test 2 at dx = 0.04 m to 1.5 s: P1's peak, arrival and mean, the gauges' NMAE.
 
 The wall time of each run is written too (this host is shared: a ratio of one pair of runs is not a benchmark;
 ``benchmarks/precision.py`` times the pair pass alone). Writes validation/results/precision.json and .png.
 
-    python validation/precision.py          # ~12 min on 2 cores
+    python validation/precision.py             # ~12 min on 2 cores
+    python validation/precision.py --spheric   # SPHERIC Test 2 at dx = 0.04 m to 1.5 s instead (results
+                                               # precision_spheric.json)
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ import math
 import numpy as np
 from common import run_case, save
 
-from sphfem.results.benchmarks import DAM_BREAK_A, dam_break_metrics, dam_break_references
+from sphfem.results.benchmarks import DAM_BREAK_A, dam_break_metrics, dam_break_references, spheric_metrics
 
 RHO, G = 1000.0, 9.81
 PRECISIONS = ("float64", "float32")
@@ -81,21 +84,39 @@ def dam_break(precision: str, resolution: int) -> dict:
     return m
 
 
+def spheric(precision: str, dx: float = 0.04) -> dict:
+    case, summary, data = run_case("spheric_test2", [f"particles.dx={dx}", "output.vtk=false", "time.end=1.5",
+                                                      f'compute.precision="{precision}"'],
+                                   f"runs/precision/spheric_{dx:g}_{precision}")
+    m = {"status": summary["status"], "wall_s": summary["wall_s"], "n_fluid": summary["n_fluid"],
+         "removed_particles": summary["removed_particles"]}
+    m.update(spheric_metrics(data))
+    m["_data"] = data
+    return m
+
+
 def main() -> None:
+    import argparse
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spheric", action="store_true", help="SPHERIC Test 2 at dx = 0.04 m to 1.5 s only (~25 min)")
+    args = ap.parse_args()
     out: dict = {}
     runs = {"hydrostatic_2d": hydrostatic_2d, "hydrostatic_3d": hydrostatic_3d,
             "dam_break_20": lambda p: dam_break(p, 20), "dam_break_40": lambda p: dam_break(p, 40)}
+    if args.spheric:
+        runs = {"spheric_0.04": spheric}
     traces = {}
     for name, fn in runs.items():
         pair = {p: fn(p) for p in PRECISIONS}
         a, b = pair["float64"]["_data"], pair["float32"]["_data"]
         entry = {p: {k: v for k, v in m.items() if not k.startswith("_")} for p, m in pair.items()}
-        names = [n for n in a.dtype.names if n not in ("t", "mass", "energy")]
+        names = [n for n in a.dtype.names if n not in ("t", "mass", "energy") and not n.startswith("_")]
         n = min(len(a), len(b))
         for col in names:
             entry[f"{col}_largest_difference"] = float(np.max(np.abs(a[col][:n] - b[col][:n])))
@@ -106,6 +127,15 @@ def main() -> None:
         out[name] = entry
         traces[name] = (a, b)
         print(name, entry, flush=True)
+    if args.spheric:
+        fig, ax = plt.subplots(figsize=(6.4, 4))
+        a, b = traces["spheric_0.04"]
+        ax.plot(a["t"], a["P1"] / 1e3, label="P1, float64")
+        ax.plot(b["t"], b["P1"] / 1e3, "--", label="P1, float32")
+        ax.set(xlabel="t (s)", ylabel="p (kPa)", title="SPHERIC Test 2, dx = 0.04 m")
+        ax.legend()
+        save("precision_spheric", fig, out)
+        return
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     a, b = traces["hydrostatic_2d"]
     for col in ("p_bottom", "p_mid"):
