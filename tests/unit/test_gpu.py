@@ -192,3 +192,22 @@ def test_dam_break_on_the_gpu_matches_the_cpu(tmp_path):
             "print('ok')")
     proc = _without_simulator(code)
     assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr[-2000:]
+
+
+@pytest.mark.gpu
+def test_float32_dam_break_on_the_gpu_follows_float64():
+    """On a real GPU: the shipped 2-D dam break, 1000 steps, with the float32 pair pass on the device against
+    float64 on the CPU: the same flow within round-off (validation/precision.py measured the CPU's float32 fronts
+    within 0.08 dx of float64's over a whole run)."""
+    code = ("import numpy as np; from sphfem.case import load_case; from sphfem.simulation import Simulation\n"
+            "out = {}\n"
+            "for dev, prec in (('cpu', 'float64'), ('cuda', 'float32')):\n"
+            f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['output.vtk=false', "
+            "'compute.device=\"' + dev + '\"', 'compute.precision=\"' + prec + '\"']), None)\n"
+            "    for _ in range(1000): sim.step()\n"
+            "    s = sim.fluid.state; fl = s.fluid == 1; out[dev] = s.pos[fl, 0].max()\n"
+            "dx = 0.0028575\n"
+            "assert abs(out['cpu'] - out['cuda']) < 0.5 * dx, out\n"
+            "print('ok')")
+    proc = _without_simulator(code)
+    assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr[-2000:]
