@@ -6,8 +6,8 @@ float32 build of a module is therefore the same source with every float literal 
 float32: :func:`module` loads ``sphfem.<name>`` again as ``sphfem._float32.<name>``, its syntax tree rewritten so
 that each float literal ``c`` reads ``_real_(c)``, with ``_real_ = numpy.float32``, and its relative imports
 resolved inside ``sphfem._float32`` (the float32 build of ``sph.terms`` calls the float32 build of
-``sph.kernels``). The rewritten source is written under numba's cache folder, so that numba caches the build under a
-file of its own and a traceback shows the code that ran. One source of physics, two builds; the float64 build
+``sph.kernels``). The rewritten source is written to a cache folder (:func:`_source_dir`), so that numba caches the
+build under a file of its own and a traceback shows the code that ran. One source of physics, two builds; the float64 build
 is the module itself, untouched.
 
 What the rewrite cannot see, a float32 argument meeting an int64 (``x * i``: float64 in numba), is kept out of
@@ -18,6 +18,8 @@ compiles the float32 pair pass and counts its float64 values.
 from __future__ import annotations
 
 import ast
+import functools
+import hashlib
 import importlib
 import importlib.abc
 import importlib.util
@@ -65,10 +67,26 @@ class _Real32(ast.NodeTransformer):
         return node
 
 
+@functools.cache
 def _source_dir() -> Path:
-    """Where the rewritten sources go: beside numba's cache (``NUMBA_CACHE_DIR``), else in the temp folder."""
-    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(tempfile.gettempdir(), "sphfem-numba")
-    return Path(base) / "sphfem_float32"
+    """Where the rewritten sources go: under numba's cache folder (``NUMBA_CACHE_DIR``), else the user's cache
+    folder, in a folder of this installation's own (two installations must not share one: numba keys its cache on
+    a source file's time stamp, and each would rewrite the other's file); a temporary folder where neither can be
+    written."""
+    here = str(Path(__file__).resolve().parent)
+    tag = hashlib.sha1(here.encode()).hexdigest()[:12]
+    bases = [os.environ.get("NUMBA_CACHE_DIR"), os.environ.get("XDG_CACHE_HOME"), os.path.expanduser("~/.cache")]
+    for base in bases:
+        if not base:
+            continue
+        out = Path(base) / "sphfem" / f"float32-{tag}"
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            if os.access(out, os.W_OK):
+                return out
+        except OSError:
+            continue
+    return Path(tempfile.mkdtemp(prefix="sphfem-float32-"))
 
 
 def rewrite(source: str) -> str:
