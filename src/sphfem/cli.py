@@ -101,10 +101,10 @@ def _run(sim, out: Path, quiet: bool) -> int:
     return 0
 
 
-def _say_if_compiling() -> None:
+def _say_if_compiling(precision: str = "float64") -> None:
     from .sph.terms import pair_pass_compiled
 
-    if not pair_pass_compiled():
+    if not pair_pass_compiled(precision):
         print("sphfem: compiling the kernels for this machine (the first run after an install or an upgrade: about "
               "20 s on 2 cores, more with elastic bodies; later runs load them from numba's cache)", file=sys.stderr)
 
@@ -123,7 +123,7 @@ def cmd_run(args) -> int:
     if args.resume:
         if args.overwrite:
             return _err("--resume and --overwrite: choose one")
-        _say_if_compiling()
+        _say_if_compiling(case.compute.precision)
         sim = Simulation.resume(out, case=case)
         print(f"sphfem: {case.title}: resuming {out} at t = {sim.t:.6g} s (step {sim.steps})", file=sys.stderr)
         return _run(sim, out, args.quiet)
@@ -131,7 +131,7 @@ def cmd_run(args) -> int:
     print(f"sphfem: {case.title} -> {out}", file=sys.stderr)
     for line in _material_lines(case):
         print(f"sphfem: material {line}", file=sys.stderr)
-    _say_if_compiling()
+    _say_if_compiling(case.compute.precision)
     sim = Simulation(case, out, Path(args.case).parent if args.case else None)
     return _run(sim, out, args.quiet)
 

@@ -59,7 +59,7 @@ def test_a_cold_start_says_it_compiles(tmp_path, monkeypatch):
     from sphfem.sph import terms
 
     args = ("run", "--out", str(tmp_path / "cold"), "--set", "time.max_steps=2", "--quiet")
-    monkeypatch.setattr(terms, "pair_pass_compiled", lambda: False)
+    monkeypatch.setattr(terms, "pair_pass_compiled", lambda precision="float64": False)
     rc, err = cli_in_process(*args)
     assert rc == 0 and "sphfem: compiling the kernels for this machine" in err, err
     monkeypatch.undo()

@@ -118,11 +118,17 @@ class PairParams(NamedTuple):
     wall_debt: bool = False  # dynamic walls with a cover debt: a wall particle's density below rho0 reads as rho0
 
 
-def pair_pass_compiled() -> bool:
-    """Whether numba's cache holds a compiled :func:`compute_rates` for this source (False: the next run compiles
-    it first, about 20 s on 2 cores). Reads numba's cache index (an internal API: where it fails, True)."""
+def pair_pass_compiled(precision: str = "float64") -> bool:
+    """Whether numba's cache holds a compiled :func:`compute_rates` for this source in ``precision`` (False: the
+    next run compiles it first, about 20 s on 2 cores). Reads numba's cache index (an internal API: where it fails,
+    True)."""
     try:
-        return bool(compute_rates.current()._cache._cache_file._load_index())
+        rates = compute_rates
+        if precision != "float64":
+            from ..precision import module
+
+            rates = module("sph.terms", precision).compute_rates
+        return bool(rates.current()._cache._cache_file._load_index())
     except Exception:  # numba's internals moved: say nothing rather than fail a run
         return True
 
