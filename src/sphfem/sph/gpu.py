@@ -409,14 +409,15 @@ class DeviceFluid:
         self.mixed = None  # float32 pair pass: its kernels' module, scalars, tables and scratch arrays
         if precision == "float32":
             from ..precision import module
-            from .mixed import grid32
+            from .mixed import faces32, grid32
 
             self.mixed = module("sph.gpu", "float32")
             self.mixed_terms = module("sph.terms", "float32")
             self.grid32 = grid32(grid, module("sph.neighbours", "float32"))
             self.lo = (grid.lo0, grid.lo1, grid.lo2)
             self.rho0_32 = cuda.to_device(np.ascontiguousarray(rho0, dtype=np.float32))
-            self.faces32 = cuda.to_device(self._faces32(faces))
+            self.faces32 = cuda.to_device(faces32(faces, self.lo))
+            self._s32n = -1  # the particle count of the scratch arrays
 
     # -- host <-> device -------------------------------------------------------------------------------------
     def upload(self, state: Particles, surf_last: np.ndarray) -> None:
@@ -509,17 +510,13 @@ class DeviceFluid:
         self.faces.copy_to_device(np.ascontiguousarray(faces, dtype=np.float64))
         self.copied += faces.nbytes
         if self.mixed is not None:
-            self.faces32.copy_to_device(self._faces32(faces))
+            from .mixed import faces32
 
-    def _faces32(self, faces: np.ndarray) -> np.ndarray:
-        """The planes n . x = c for positions taken from the grid's lower corner, in float32."""
-        out = np.array(faces, dtype=np.float64)
-        out[:, 3] -= out[:, :3] @ np.asarray(self.lo)
-        return np.ascontiguousarray(out, dtype=np.float32)
+            self.faces32.copy_to_device(faces32(faces, self.lo))
 
     def _scratch32(self) -> dict:
         """The float32 pass's arrays, for the current particle count."""
-        if getattr(self, "_s32n", -1) != self.n:
+        if self._s32n != self.n:
             self._s32n = self.n
             v3 = lambda: cuda.device_array((self.n, 3), dtype=np.float32)  # noqa: E731
             v1 = lambda: cuda.device_array(self.n, dtype=np.float32)  # noqa: E731

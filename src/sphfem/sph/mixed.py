@@ -37,6 +37,14 @@ def grid32(g: GridArgs, neighbours32) -> GridArgs:
     return neighbours32.GridArgs(**values)
 
 
+def faces32(faces: np.ndarray, lo) -> np.ndarray:
+    """The no-slip planes n . x = c (n_faces, 4) for positions taken from the grid's lower corner ``lo``, in
+    float32."""
+    out = np.array(faces, dtype=np.float64)
+    out[:, 3] -= out[:, :3] @ np.asarray(lo, dtype=np.float64)
+    return np.ascontiguousarray(out, dtype=F32)
+
+
 class Float32Rates:
     """The float32 pair pass with its scratch arrays (grown as the particle count does)."""
 
@@ -62,11 +70,8 @@ class Float32Rates:
         for name in ("vel", "rho", "mass", "p", "mu"):
             np.copyto(getattr(self, name), getattr(s, name), casting="same_kind")
         np.copyto(self.vcon, vcon, casting="same_kind")
-        # the faces' planes n . x = c for positions taken from lo
-        f32 = faces.copy()
-        f32[:, 3] -= faces[:, :3] @ lo
         self.terms.compute_rates(self.pos, self.vel, self.vcon, self.rho, self.mass, self.p, s.fluid, s.phase,
-                                 rho0.astype(F32), s.face, f32.astype(F32), self.mu, offsets, wet,
+                                 rho0.astype(F32), s.face, faces32(faces, lo), self.mu, offsets, wet,
                                  grid32(g, self.neighbours), params32(prm, self.terms), self.acc, self.drho,
                                  self.gdot, self.shift, s.surf, surf)
         s.acc[:] = self.acc
