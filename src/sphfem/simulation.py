@@ -441,6 +441,7 @@ class Simulation:
             "threads": nb.get_num_threads(),
             "threading_layer": _threading_layer(),
             "device": device_label(self.case),
+            "precision": self.case.compute.precision,
         })
         return out
 
