@@ -204,6 +204,8 @@ def cmd_check(args) -> int:
 
             problem = unavailable()
             lines.append(f"device      cuda ({'available' if problem is None else 'not here: ' + problem})")
+        if case.compute.precision != "float64":
+            lines.append(f"precision   {case.compute.precision} pair pass (state and integration float64)")
         if case.tank.slope:
             g = case.gravity
             lines.append(f"slope       {case.tank.slope:g} degrees: gravity in the channel frame "
