@@ -179,17 +179,22 @@ def test_kernels_compile_for_an_h100():
 def test_dam_break_on_the_gpu_matches_the_cpu(tmp_path):
     """On a real GPU: the shipped 2-D dam break, 200 steps, against the CPU (float64; the device's fused
     multiply-adds change the last bits, which the flow amplifies slowly: 1e-6 of the field's scale)."""
+    _on_the_gpu(("float64", "float64"), 200, "s = sim.fluid.state; o = np.argsort(s.pid); out[dev] = (s.pos[o], s.rho[o])",
+                "for k in range(2):\n"
+                "    a, b = out['cpu'][k], out['cuda'][k]\n"
+                "    assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max(), (k, np.abs(a - b).max())\n")
+
+
+def _on_the_gpu(precisions, steps: int, read: str, check: str) -> None:
+    """The shipped 2-D dam break run ``steps`` steps on the CPU and on the GPU (in ``precisions``, CPU's first), each
+    state ``read`` into out[dev], then ``check`` (Python source) in a process without the simulator."""
     code = ("import numpy as np; from sphfem.case import load_case; from sphfem.simulation import Simulation\n"
             "out = {}\n"
-            "for dev in ('cpu', 'cuda'):\n"
+            f"for dev, prec in zip(('cpu', 'cuda'), {tuple(precisions)!r}):\n"
             f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['output.vtk=false', "
-            "'compute.device=\"' + dev + '\"']), None)\n"
-            "    for _ in range(200): sim.step()\n"
-            "    s = sim.fluid.state; o = np.argsort(s.pid); out[dev] = (s.pos[o], s.rho[o])\n"
-            "for k in range(2):\n"
-            "    a, b = out['cpu'][k], out['cuda'][k]\n"
-            "    assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max(), (k, np.abs(a - b).max())\n"
-            "print('ok')")
+            "'compute.device=\"' + dev + '\"', 'compute.precision=\"' + prec + '\"']), None)\n"
+            f"    for _ in range({steps}): sim.step()\n"
+            f"    {read}\n" + check + "print('ok')")
     proc = _without_simulator(code)
     assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr[-2000:]
 
@@ -199,15 +204,5 @@ def test_float32_dam_break_on_the_gpu_follows_float64():
     """On a real GPU: the shipped 2-D dam break, 1000 steps, with the float32 pair pass on the device against
     float64 on the CPU: the same flow within round-off (validation/precision.py measured the CPU's float32 fronts
     within 0.08 dx of float64's over a whole run)."""
-    code = ("import numpy as np; from sphfem.case import load_case; from sphfem.simulation import Simulation\n"
-            "out = {}\n"
-            "for dev, prec in (('cpu', 'float64'), ('cuda', 'float32')):\n"
-            f"    sim = Simulation(load_case({str(CASES / 'dam_break_2d.toml')!r}, ['output.vtk=false', "
-            "'compute.device=\"' + dev + '\"', 'compute.precision=\"' + prec + '\"']), None)\n"
-            "    for _ in range(1000): sim.step()\n"
-            "    s = sim.fluid.state; fl = s.fluid == 1; out[dev] = s.pos[fl, 0].max()\n"
-            "dx = 0.0028575\n"
-            "assert abs(out['cpu'] - out['cuda']) < 0.5 * dx, out\n"
-            "print('ok')")
-    proc = _without_simulator(code)
-    assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr[-2000:]
+    _on_the_gpu(("float64", "float32"), 1000, "s = sim.fluid.state; out[dev] = s.pos[s.fluid == 1, 0].max()",
+                "assert abs(out['cpu'] - out['cuda']) < 0.5 * 0.0028575, out\n")  # half a dx
