@@ -6,9 +6,9 @@ float32 build of a module is therefore the same source with every float literal 
 float32: :func:`module` loads ``sphfem.<name>`` again as ``sphfem._float32.<name>``, its syntax tree rewritten so
 that each float literal ``c`` reads ``_real_(c)``, with ``_real_ = numpy.float32``, and its relative imports
 resolved inside ``sphfem._float32`` (the float32 build of ``sph.terms`` calls the float32 build of
-``sph.kernels``). The rewritten source is written to a cache folder (:func:`_source_dir`), so that numba caches the
-build under a file of its own and a traceback shows the code that ran. One source of physics, two builds; the float64 build
-is the module itself, untouched.
+``sph.kernels``). The rewritten source is written to a cache folder (:func:`_source_dir`), so that numba caches
+the build under a file of its own and a traceback shows the code that ran. One source of physics, two builds;
+the float64 build is the module itself, untouched.
 
 What the rewrite cannot see, a float32 argument meeting an int64 (``x * i``: float64 in numba), is kept out of
 the physics by writing such constants as floats (``2.0 * h``, not ``2 * h``): ``tests/unit/test_precision.py``
@@ -30,7 +30,6 @@ from pathlib import Path
 
 import numpy as np
 
-PRECISIONS = {"float64": np.float64, "float32": np.float32}
 PREFIX = "sphfem._float32"
 
 
@@ -145,4 +144,4 @@ def module(name: str, precision: str = "float64"):
     return importlib.import_module(PREFIX + "." + name)
 
 
-__all__ = ["PRECISIONS", "module", "rewrite"]
+__all__ = ["module", "rewrite"]
