@@ -125,7 +125,7 @@ def run(name: str, text: str, out: Path, overrides=()) -> dict:
     probes = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)
     return {"name": name, "status": summary["status"], "fluid_particles": summary["n_fluid"],
             "mass_start_kg": float(probes["mass"][0]), "removed_particles": summary["removed_particles"],
-            "wall_s": summary["wall_s"], "_trace": trace}
+            "wall_s": summary["wall_s"], "front_every_0.1_s_m": trace["front"][::10], "_trace": trace}
 
 
 def compare(a: dict, b: dict, dx: float) -> dict:
