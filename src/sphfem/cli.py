@@ -330,7 +330,10 @@ def cmd_bench(args) -> int:
     from . import rates
     from .bench import bench
 
-    result = bench(args.particles, args.steps, device=args.device, precision=args.precision)
+    try:
+        result = bench(args.particles, args.steps, device=args.device, precision=args.precision)
+    except ValueError as exc:
+        return _err(f"--particles {args.particles}: {exc}")
     if args.device == "cpu" and args.precision == "float64":  # the run-time estimates of `sphfem check` are the CPU's
         rates.record(rates.sph_key(3, numba.get_num_threads()), result["particle_steps_per_s"])
     print(json.dumps(result))

@@ -187,3 +187,10 @@ def test_check_says_what_each_pressure_probe_reads(capsys):
     assert "P1_fluid: the fluid's pressure on a 0.009 m face, 1000 Hz" in out
     assert main(["check", str(CASES / "hydrostatic_2d.toml")]) == 0
     assert "p_mid: the fluid's pressure at the point" in capsys.readouterr().out
+
+
+def test_bench_below_the_smallest_case_is_one_line():
+    """A particle count SPHERIC Test 2 cannot be built that small at: one line naming --particles, exit 2."""
+    code, err = cli_in_process("bench", "--particles", "2000", "--steps", "1")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("sphfem: error: --particles 2000:"), err
