@@ -28,13 +28,13 @@ from pathlib import Path
 
 import common
 import numpy as np
-from common import run_case, save, save_run
+from common import run_case, save_run
 
-from sphfem.results.benchmarks import BUCHNER_H, buchner_metrics, buchner_reference
+from sphfem.results.benchmarks import BUCHNER_H, BUCHNER_PEAK_WINDOW, buchner_metrics, buchner_reference
 
 HERE = Path(__file__).parent
 H, G, RHO = BUCHNER_H, 9.81, 1000.0
-FIRST_IMPACT = (2.3, 3.0)  # t sqrt(g/H): the first impact, before the run-up sheet can leave the wall
+FIRST_IMPACT = (BUCHNER_PEAK_WINDOW[0], 3.0)  # t sqrt(g/H): the first impact, before the run-up sheet can leave the wall
 
 
 def reference() -> tuple[np.ndarray, np.ndarray]:
@@ -106,13 +106,6 @@ def main() -> None:
 
 def save_ensemble(name: str, members: list[dict]) -> None:
     """The members' traces in one figure; their metrics, and each metric's mean, sd and range, in one file."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
-    plot(ax, members)
     rows = [{k: v for k, v in m.items() if not k.startswith("_")} for m in members]
     spread = {}
     for key in ("P1_peak_sim", "P1_peak_t_sim", "P1_arrival_sim", "P1_quasi_static_sim", "P1_peak_rel_err",
@@ -120,7 +113,9 @@ def save_ensemble(name: str, members: list[dict]) -> None:
         v = np.array([r[key] for r in rows])
         spread[key] = {"mean": float(v.mean()), "sd": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
                        "min": float(v.min()), "max": float(v.max())}
-    save(name, fig, {"resolution_H_over_dx": rows[0]["resolution_H_over_dx"], "members": rows, "spread": spread})
+    save_run(name, lambda ax, _: plot(ax, members),
+             {"resolution_H_over_dx": rows[0]["resolution_H_over_dx"], "members": rows, "spread": spread},
+             figsize=(7, 4.2))
 
 
 if __name__ == "__main__":

@@ -15,8 +15,6 @@ import numpy as np
 from .case.load import load_case
 from .sph.neighbours import walk_pairs
 
-COARSEST_DX = 0.08  # m: SPHERIC Test 2's box (0.161 m along the tank) two particles long
-
 
 def spheric_case(particles: int, steps: int, device: str = "cpu", precision: str = "float64"):
     """The shipped SPHERIC Test 2 case with dx chosen to give about ``particles`` particles, on ``device``, its pair
@@ -25,13 +23,17 @@ def spheric_case(particles: int, steps: int, device: str = "cpu", precision: str
 
     text = resources.files("sphfem").joinpath("cases/spheric_test2.toml").read_text()
     dx = 0.02
+    coarsest = None  # the coarsest dx that keeps two particles across the box's shortest side
     for _ in range(4):
         case = load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false"])
+        if coarsest is None:
+            box = min(min(hi - lo for lo, hi in zip(o.min, o.max)) for o in case.obstacle)
+            coarsest = box / 2.0
         n = build_particles(case)[0].n
-        if dx >= COARSEST_DX and n > 1.5 * particles:
-            raise ValueError(f"the smallest SPHERIC Test 2 holds {n} particles (dx = {COARSEST_DX} m, two particles "
-                             f"across its box, 0.161 m long), more than 1.5 times the {particles} asked for")
-        dx = min(COARSEST_DX, dx * (n / particles) ** (1.0 / 2.7))
+        if dx >= coarsest and n > 1.5 * particles:
+            raise ValueError(f"the smallest SPHERIC Test 2 holds {n} particles (dx = {coarsest:g} m, two particles "
+                             f"across its box, {box:g} m), more than 1.5 times the {particles} asked for")
+        dx = min(coarsest, dx * (n / particles) ** (1.0 / 2.7))
     return load_case(text, [f"particles.dx={dx}", f"time.max_steps={steps}", "output.vtk=false",
                             f'compute.device="{device}"', f'compute.precision="{precision}"'])
 
