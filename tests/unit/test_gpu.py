@@ -65,6 +65,7 @@ def assert_same(source, *overrides, steps=3):
 @pytest.mark.parametrize("case, overrides", [
     ("dam_break_2d.toml", ["particles.dx=0.05"]),  # dynamic walls, artificial viscosity, shifting
     ("hydrostatic_2d.toml", ["particles.dx=0.05", 'physics.wall_pressure="mdbc"']),  # wall update on the host
+    ("dam_break_2d.toml", ["particles.dx=0.05", 'physics.wall_pressure="adami"']),  # and the wall Riemann term
     ("poiseuille_2d.toml", []),  # periodic, laminar, Morris no-slip
     ("bingham_dam_break_2d.toml", ["particles.dx=0.05"]),  # non-Newtonian: rheology update on the host
     ("two_layer_still_2d.toml", []),  # two phases

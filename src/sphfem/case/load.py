@@ -260,7 +260,7 @@ def _check_terrain(case: Case) -> None:
         raise CaseError(f"tank.periodic = {case.tank.periodic}: not with a terrain (the raster does not repeat)")
     if case.physics.wall_pressure != "dynamic":
         raise CaseError(f"physics.wall_pressure = {case.physics.wall_pressure!r}: with a terrain only 'dynamic' so far "
-                        "(the ground's mirror and mdbc pressures let a lake on bumps leak through it)")
+                        "(the ground's mirror, mdbc and adami pressures let a lake on bumps leak through it)")
     if case.terrain.resample is not None and case.terrain.resample < 0.25 * case.particles.dx:
         raise CaseError(f"terrain.resample = {case.terrain.resample}: below dx/4 = {0.25 * case.particles.dx:g} m adds "
                         "nothing (the ground's particles are dx apart)")

@@ -259,13 +259,16 @@ class Physics(Section):
     tau_y: float = _f(0.0, "bingham, herschel_bulkley: yield stress", "Pa", ge=0.0)
     m: float = _f(1000.0, "bingham, herschel_bulkley: Papanastasiou regularisation exponent", "s", gt=0.0)
     mu_max: float | None = _f(None, "cap on the effective viscosity (none by default)", "Pa s", gt=0.0)
-    wall_pressure: Literal["dynamic", "mirror", "mdbc"] = _f(
+    wall_pressure: Literal["dynamic", "mirror", "mdbc", "adami"] = _f(
         "dynamic", "walls: 'dynamic' boundary particles (Crespo et al. 2007: density from continuity; the fluid "
         "stands off about h), 'mirror' (tank walls: the fluid's pressure at each wall particle's mirror image plus "
         "the hydrostatic difference, after English et al. 2022 at zeroth order) or 'mdbc' (English et al. 2022 at "
         "first order, tank walls, obstacles of every shape and FEM bodies: pressure and its gradient at the mirror "
-        "image); with mirror or mdbc the fluid rests dx/2 from the face, as no-slip viscous films need "
-        "(sph/boundary.py). A terrain takes 'dynamic' only")
+        "image), or 'adami' (Adami, Hu & Adams 2012, as SPHinXsys: every fixed wall and obstacle particle takes "
+        "the fluid's pressure around it plus the hydrostatic difference, and with the Riemann scheme the "
+        "fluid-wall pairs take its dissipation along the wall's normal instead of the artificial viscosity: no "
+        "friction on a sliding flow); with mirror, mdbc or adami the fluid rests dx/2 from the face, as no-slip "
+        "viscous films need (sph/boundary.py). A terrain takes 'dynamic' only")
     shifting: bool | None = _f(
         None, "particle shifting (Sun et al. 2017's delta-plus-SPH, after Lind et al. 2012) with free-surface "
         "detection: particles drift a little from crowded towards empty places, keeping the distribution regular; "

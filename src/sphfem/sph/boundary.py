@@ -40,6 +40,14 @@ mdbc
     wall left out). Pressures are floored at 0: a wall does not pull the fluid. Where the ghost sees almost no fluid
     (a drop or a thin sheet striking a dry wall) the particle keeps its dynamic (continuity) pressure: a pressure of
     0 there lets drops through the wall.
+adami
+    The generalized wall boundary condition of Adami, Hu & Adams (2012), the one SPHinXsys uses with the Riemann
+    solver, for every fixed boundary particle (tank walls, obstacles of every shape, a terrain's ground; FEM and
+    rigid bodies keep their dynamic pressure): the pressure at the wall particle itself, the Shepard average over
+    the fluid it sees of p_f + rho_f g . (x_w - x_f), and the density of that pressure (rho_f taken as the
+    kernel's mean density there; the wall's own acceleration, zero for fixed walls, drops out). No ghost nodes:
+    it needs no normals, so it holds on a terrain and at an obstacle's edges. Where no fluid is in reach the
+    particle keeps its dynamic pressure; pressures are floored at 0.
 """
 
 from __future__ import annotations
@@ -47,12 +55,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.lattice import n_tank_faces
+from ..state import LID, WALLS
 from .eos import density_at_pressure
 from .interpolate import NO_GRAD, NO_MOMENTS, kernel_sums
 from .neighbours import CellList, Grid
 
-WALL_PRESSURE = ("dynamic", "mirror", "mdbc")
+WALL_PRESSURE = ("dynamic", "mirror", "mdbc", "adami")
 MIN_FLUID = 0.1  # kernel volume fraction of fluid at the ghost below which the wall sees no fluid
+ADAMI_MIN_FLUID = 1e-6  # adami: the kernel volume fraction of fluid below which a wall particle sees none
 DET_LIMIT = 1e-3  # |det| of the corrected-interpolation moments below which mdbc falls back to zeroth order
 
 
@@ -152,6 +162,7 @@ class WallPressure:
         self.size = np.asarray(size, float)
         self.mirrored = mirrored
         self.boxes = boxes if mode == "mdbc" else []  # (lo, hi) of each rigid obstacle, body id = index
+        self.n_obstacles = len(boxes)
         self._boxed = np.array([b is not None for b in self.boxes], dtype=bool)  # which obstacles are boxes
         self.dim = dim
         self.dx = dx
@@ -169,6 +180,8 @@ class WallPressure:
         return (face >= 0) & (face < n_tank_faces(self.dim))
 
     def _members(self, s) -> np.ndarray:
+        if self.mode == "adami":  # every fixed boundary particle: the tank's, the lid's, the ground's, obstacles'
+            return (s.fluid == 0) & ((s.body == WALLS) | (s.body == LID) | ((s.body >= 0) & (s.body < self.n_obstacles)))
         wall = (s.fluid == 0) & (self._tank(s.face) | self._fixed_rows(s))
         if self.boxes:
             body = (s.fluid == 0) & (s.body >= 0) & (s.body < len(self.boxes))
@@ -216,9 +229,12 @@ class WallPressure:
         if walls.size == 0:
             return
         x = s.pos[walls]
-        ghost = self.ghosts(s, walls)
         n = walls.size
         dim = self.dim
+        if self.mode == "adami":
+            self._adami(s, walls, cells, kernel, h)
+            return
+        ghost = self.ghosts(s, walls)
         first = self.mode == "mdbc"
         ws = np.zeros(n)
         sums = np.zeros((n, 2))
@@ -245,6 +261,25 @@ class WallPressure:
             # has nothing to extrapolate: the particle keeps its dynamic pressure (density from continuity)
             # instead of 0, which would let the drop through the wall
             walls, p = walls[wet], p[wet]
+        s.p[walls] = p
+        s.rho[walls] = density_at_pressure(eid, p, rho0_wall, c0, gamma)
+
+    def _adami(self, s, walls: np.ndarray, cells, kernel: int, h: float) -> None:
+        """Adami et al. (2012) at the wall particles ``walls``: p_w = sum_f V_f W_wf [p_f + rho_f g . (x_w - x_f)] /
+        sum_f V_f W_wf, with sum_f V_f W_wf (x_w - x_f) from the kernel's first moments (periodic images included)."""
+        eid, rho0_wall, c0, gamma = self.eos
+        n = walls.size
+        ws = np.zeros(n)
+        sums = np.zeros((n, 2))
+        moments = np.zeros((n, 4, 4))
+        kernel_sums(s.pos[walls], s.pos, s.rho, s.mass, np.stack([s.p, s.rho], axis=1), s.fluid, cells.offsets,
+                    cells.grid.args, kernel, h, self.dim, ws, sums, moments, np.zeros((n, 2, 3)))
+        wet = ws > ADAMI_MIN_FLUID
+        if not wet.any():
+            return
+        ws, sums, lever = ws[wet], sums[wet], -moments[wet, 0, 1:4]  # lever = sum V W (x_w - x_f)
+        p = np.maximum((sums[:, 0] + sums[:, 1] / ws * (lever @ self.gravity)) / ws, 0.0)
+        walls = walls[wet]
         s.p[walls] = p
         s.rho[walls] = density_at_pressure(eid, p, rho0_wall, c0, gamma)
 

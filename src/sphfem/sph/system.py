@@ -290,6 +290,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     rho0, _, _ = phase_tables(materials, ph.rho0)
     wall_phase = len(materials)
     laminar = ph.viscosity != "artificial"
+    planed = laminar or ph.wall_pressure == "adami"  # ground and obstacle particles get the plane they stand behind
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
     up = case.up
@@ -326,7 +327,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     static = [(len(walls) - len(ground), ground_ghosts)] if terrain is not None else []
     # with laminar viscosity, the planes that the ground's and the obstacles' particles stand behind (the no-slip
     # velocity extrapolation of sph.terms, as for the tank's faces), from their ghost nodes
-    slip = [(len(walls) - len(ground), ground, ground_ghosts)] if terrain is not None and laminar else []
+    slip = [(len(walls) - len(ground), ground, ground_ghosts)] if terrain is not None and planed else []
     first = len(walls)
     for k, o in enumerate(case.obstacle):
         pts = obstacle_shell(o, dx, layers)
@@ -334,13 +335,13 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         for a in range(dim):
             if periodic[a]:
                 pts = pts[(pts[:, a] >= 0.0) & (pts[:, a] < size[a])]
-        if o.shape != "box" and (ph.wall_pressure == "mdbc" or laminar):
+        if o.shape != "box" and (ph.wall_pressure == "mdbc" or planed):
             ghost = obstacle_ghosts(o, pts)
             if ph.wall_pressure == "mdbc":
                 static.append((first, ghost))
-        elif laminar:  # a box (mDBC takes a box's ghosts from its faces as it goes: WallPressure)
+        elif planed:  # a box (mDBC takes a box's ghosts from its faces as it goes: WallPressure)
             ghost = box_ghosts(pts, o.min, o.max, size, dim, 0.01 * dx)
-        if laminar:
+        if planed:
             slip.append((first, pts, ghost))
         first += len(pts)
         bound_parts.append(pts)
@@ -463,6 +464,7 @@ class FluidSystem:
             wetting=ph.viscosity != "artificial" and bool(case.body),  # rigid bodies' full viscous stress
             p_back=ph.background_pressure,
             wall_debt=ph.dry_wall_debt,
+            wall_riemann=ph.wall_pressure == "adami" and self.scheme == "riemann",
         )
         self._surf = np.zeros(self.state.n, np.uint8)
         self._vcon = np.zeros((self.state.n, 3))  # the continuity equation's velocities (scratch of _rates)
@@ -500,7 +502,7 @@ class FluidSystem:
         self._wet = np.zeros(self.grid.n_cells, np.uint8)  # cells holding fluid (idle walls skip the pair pass)
         self.skip_idle_walls = True
         self._grid_args = self.grid.args
-        self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(laminar)
+        self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(laminar or ph.wall_pressure == "adami")
         self._rates32 = None
         if case.compute.precision == "float32":  # the pair pass in float32 (sph.mixed)
             from .mixed import Float32Rates
