@@ -1,7 +1,8 @@
-"""Cost of the tank-wall condition: step time of the paper's 3-D water case with 'dynamic' and 'mirror' walls.
+"""Cost of the wall condition: step time of the paper's 3-D water case with each physics.wall_pressure
+('dynamic', 'mirror', 'mdbc', 'adami').
 
-Both runs in one process, alternated, the compile steps excluded (the first steps of each). Writes
-benchmarks/results/walls.json: seconds per step of each and their ratio.
+All runs in one process, alternated, the compile steps excluded (the first steps of each). Writes
+benchmarks/results/walls.json: seconds per step of each and their ratios to 'dynamic'.
 
     python benchmarks/walls.py [--dx 0.04] [--steps 40]
 """
@@ -34,7 +35,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=40)
     args = ap.parse_args()
     sims = {mode: Simulation(load_case(CASE, [f"particles.dx={args.dx}", f"physics.wall_pressure=\"{mode}\""]))
-            for mode in ("dynamic", "mirror")}
+            for mode in ("dynamic", "mirror", "mdbc", "adami")}
     for sim in sims.values():
         step_time(sim, 3)  # compile
     times = {mode: [] for mode in sims}
@@ -44,7 +45,7 @@ def main() -> None:
     best = {mode: min(t) for mode, t in times.items()}
     out = {"dx": args.dx, "particles": sims["dynamic"].state.n,
            "boundary": int((sims["dynamic"].state.fluid == 0).sum()), "threads": nb.get_num_threads(),
-           "step_s": best, "mirror_over_dynamic": best["mirror"] / best["dynamic"]}
+           "step_s": best, "over_dynamic": {mode: t / best["dynamic"] for mode, t in best.items()}}
     path = Path(__file__).parent / "results" / "walls.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out, indent=2))
