@@ -42,12 +42,13 @@ mdbc
     0 there lets drops through the wall.
 adami
     The generalized wall boundary condition of Adami, Hu & Adams (2012), the one SPHinXsys uses with the Riemann
-    solver, for every fixed boundary particle (tank walls, obstacles of every shape, a terrain's ground; FEM and
-    rigid bodies keep their dynamic pressure): the pressure at the wall particle itself, the Shepard average over
-    the fluid it sees of p_f + rho_f g . (x_w - x_f), and the density of that pressure (rho_f taken as the
-    kernel's mean density there; the wall's own acceleration, zero for fixed walls, drops out). No ghost nodes:
-    it needs no normals, so it holds on a terrain and at an obstacle's edges. Where no fluid is in reach the
-    particle keeps its dynamic pressure; pressures are floored at 0.
+    solver, for every fixed boundary particle (tank walls, obstacles of every shape; FEM and rigid bodies keep
+    their dynamic pressure): the pressure at the wall particle itself, the Shepard average over the fluid it sees
+    of p_f + rho_f g . (x_w - x_f), and the density of that pressure (rho_f taken as the kernel's mean density
+    there; the wall's own acceleration, zero for fixed walls, drops out). No ghost nodes, and no normals for the
+    pressure (the Riemann scheme's wall term, :mod:`sphfem.sph.terms`, takes the planes the particles stand
+    behind). Where no fluid is in reach the particle keeps its dynamic pressure; pressures are floored at 0. The
+    case check refuses it on a terrain: the bumpy lake's fluid sinks through the ground (docs/validation.md).
 """
 
 from __future__ import annotations
@@ -228,12 +229,12 @@ class WallPressure:
             walls = np.nonzero(wall & seen)[0]
         if walls.size == 0:
             return
-        x = s.pos[walls]
-        n = walls.size
-        dim = self.dim
         if self.mode == "adami":
             self._adami(s, walls, cells, kernel, h)
             return
+        x = s.pos[walls]
+        n = walls.size
+        dim = self.dim
         ghost = self.ghosts(s, walls)
         first = self.mode == "mdbc"
         ws = np.zeros(n)

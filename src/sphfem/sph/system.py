@@ -325,8 +325,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     bound_body = [np.where(wall_face == LID_FACE, LID, WALLS).astype(np.int32)]
     # ghost nodes fixed at the start (mDBC, mirror): the ground's, and those of obstacles that are not boxes
     static = [(len(walls) - len(ground), ground_ghosts)] if terrain is not None else []
-    # with laminar viscosity, the planes that the ground's and the obstacles' particles stand behind (the no-slip
-    # velocity extrapolation of sph.terms, as for the tank's faces), from their ghost nodes
+    # with laminar viscosity (or adami walls), the planes that the ground's and the obstacles' particles stand
+    # behind (the no-slip velocity extrapolation of sph.terms and adami's wall Riemann term, as for the tank's
+    # faces), from their ghost nodes
     slip = [(len(walls) - len(ground), ground, ground_ghosts)] if terrain is not None and planed else []
     first = len(walls)
     for k, o in enumerate(case.obstacle):
