@@ -65,8 +65,15 @@ class Derived:
     periodic: np.ndarray  # (3,) uint8
     rho0: np.ndarray  # (n_phases + 1,) kg/m^3: each material's rest density, the boundary particles' last
     ghosts: np.ndarray  # (n_initial, 3) m: fixed ghost node of each initial particle id (ground, shaped obstacles), NaN if none
-    planes: np.ndarray  # (n_initial, 4): the no-slip plane of each ground and obstacle particle id (laminar), NaN if none
+    planes: np.ndarray  # (n_initial, 4): the plane of each ground and obstacle particle id (with_planes), NaN if none
     packing: tuple[float, float] | None = None  # RMS of h |sum_j V_j grad W_ij| over the fluid before packing, after it
+
+
+def with_planes(ph) -> bool:
+    """Whether the ground's, obstacles' and bodies' particles get the plane they stand behind (the ``faces`` of
+    :func:`sphfem.sph.terms.particle_rates`): for the laminar term's no-slip extrapolation and adami walls'
+    Riemann term along the normal."""
+    return ph.viscosity != "artificial" or ph.wall_pressure == "adami"
 
 
 def sound_speed(case: Case) -> float:
@@ -290,7 +297,7 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     rho0, _, _ = phase_tables(materials, ph.rho0)
     wall_phase = len(materials)
     laminar = ph.viscosity != "artificial"
-    planed = laminar or ph.wall_pressure == "adami"  # ground and obstacle particles get the plane they stand behind
+    planed = with_planes(ph)
 
     terrain = load_terrain(case.terrain) if case.terrain is not None else None
     up = case.up
@@ -503,7 +510,7 @@ class FluidSystem:
         self._wet = np.zeros(self.grid.n_cells, np.uint8)  # cells holding fluid (idle walls skip the pair pass)
         self.skip_idle_walls = True
         self._grid_args = self.grid.args
-        self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(laminar or ph.wall_pressure == "adami")
+        self._faces, self._mover_planes, self._plane_of_pid = self._slip_planes(with_planes(ph))
         self._rates32 = None
         if case.compute.precision == "float32":  # the pair pass in float32 (sph.mixed)
             from .mixed import Float32Rates
@@ -551,14 +558,14 @@ class FluidSystem:
             full = {f.name: getattr(self._state, f.name) for f in fields(Particles)}
             self._compact = Particles(**{k: np.zeros((len(pids),) + a.shape[1:], a.dtype) for k, a in full.items()})
 
-    def _slip_planes(self, laminar: bool) -> tuple[np.ndarray, list[np.ndarray], np.ndarray | None]:
+    def _slip_planes(self, planed: bool) -> tuple[np.ndarray, list[np.ndarray], np.ndarray | None]:
         """The planes of the no-slip term (``faces`` of :func:`sphfem.sph.terms.particle_rates`): the tank's faces,
-        then, with laminar viscosity, one plane for each ground, obstacle and body particle (fixed from the start,
+        then, where ``planed`` (:func:`with_planes`), one plane for each ground, obstacle and body particle (fixed from the start,
         or the movers' current planes, :meth:`_update_planes`), its row set in the particle's ``face``; each
         mover's rows in that table; and every initial particle's ``face`` by id (for :meth:`restore`; None without
         planes of their own)."""
         faces = tank_faces(self.case.tank.size)
-        if not laminar:
+        if not planed:
             return faces, [], None
         s = self.state  # still in particle-id order
         fixed = np.nonzero(~np.isnan(self.derived.planes[:, 0]))[0]

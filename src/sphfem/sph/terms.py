@@ -296,17 +296,19 @@ def particle_rates(i0, i1, pos, vel, vcon, rho, mass, p, fluid, phase, rho0, fac
                     # hydrostatic part
                     dph = (pi - p[j]) - rho0[ki] * (prm.hx * dx + prm.hy * dy + prm.hz * dz)
                     cont += vj * dph * f * r / (rho_bar * prm.c0)
-                wall_normal = prm.wall_riemann and fi != fj and (face[j] if fj == 0 else face[i]) >= 0
-                if wall_normal:
-                    # Zhang, Hu & Adams (2017) at a wall: the Riemann problem along the wall's normal n (into the
-                    # fluid), the wall's side the fluid's mirror image: U_L - U_R = -2 (v_f - v_w) . n, the fluid's
-                    # approach; sliding along the wall is not braked
+                wall_normal = False
+                if prm.wall_riemann and fi != fj:
                     k = face[j] if fj == 0 else face[i]
-                    sign = 1.0 if fi == 1 else -1.0  # du = v_i - v_j is v_f - v_w for a fluid i
-                    dun = -2.0 * sign * (du * faces[k, 0] + dv * faces[k, 1] + dw * faces[k, 2])
-                    if dun > 0.0:
-                        beta = min(RIEMANN_LIMITER * dun, prm.c0)
-                        coef += beta * 0.5 * (rhoi + rhoj) * dun / (rhoi * rhoj)
+                    wall_normal = k >= 0
+                    if wall_normal:
+                        # Zhang, Hu & Adams (2017) at a wall: the Riemann problem along the wall's normal n (into
+                        # the fluid), the wall's side the fluid's mirror image: U_L - U_R = -2 (v_f - v_w) . n, the
+                        # fluid's approach; sliding along the wall is not braked
+                        sign = 1.0 if fi == 1 else -1.0  # du = v_i - v_j is v_f - v_w for a fluid i
+                        dun = -2.0 * sign * (du * faces[k, 0] + dv * faces[k, 1] + dw * faces[k, 2])
+                        if dun > 0.0:
+                            beta = min(RIEMANN_LIMITER * dun, prm.c0)
+                            coef += beta * 0.5 * (rhoi + rhoj) * dun / (rhoi * rhoj)
                 if prm.viscosity != LAMINAR and vdotr < 0.0 and (fi != fj or not prm.riemann) and not wall_normal:
                     mu_ij = h * vdotr / (r2 + eta2)
                     coef -= prm.alpha * prm.c0 * mu_ij / (0.5 * (rhoi + rhoj))
