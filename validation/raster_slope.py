@@ -79,11 +79,33 @@ def write_plane(path: Path, width: float = WIDTH) -> float:
     return top
 
 
-def raster_case(dx: float, end: float, asc: Path, width: float = WIDTH) -> str:
+def write_block(path: Path, width: float = WIDTH) -> None:
+    """The channel run's block as a closed surface in the channel's frame (ends normal to the floor), reaching
+    beyond its floor, top and sides, which the ground, the layer's depth and the tank cut."""
+    import trimesh
+
+    lo, hi = np.array([S0, -CELL, -0.5 * D]), np.array([S0 + LB, width + CELL, 1.5 * D])
+    box = trimesh.creation.box(extents=hi - lo)
+    box.apply_translation(0.5 * (lo + hi))
+    box.export(path)
+
+
+def raster_case(dx: float, end: float, asc: Path, width: float = WIDTH, ends: str = "vertical") -> str:
+    """The world-frame run on the raster. ``ends``: 'vertical', a box cut through the channel run's ends at
+    mid-depth; 'normal', the channel run's block itself (an STL block turned onto the plane), ends normal to it."""
     a = math.radians(SLOPE)
     top = write_plane(asc, width)
     x0 = S0 * math.cos(a) + 0.5 * D * math.sin(a)  # vertical cuts through the channel run's ends at mid-depth
     x1 = (S0 + LB) * math.cos(a) + 0.5 * D * math.sin(a)
+    if ends == "normal":
+        write_block(asc.with_name("block.stl"), width)
+        block = f"""shape = "stl"
+path = "{asc.with_name('block.stl')}"
+rotate = [0.0, {-SLOPE}, 0.0]
+translate = [0.0, 0.0, {top}]"""
+    else:
+        block = f"""min = [{x0}, 0.0, 0.0]
+max = [{x1}, {width}, {top + D / math.cos(a) + 0.05}]"""
     return COMMON.format(dx=dx, c0=C0, end=end) + f"""
 [tank]
 size = [{LENGTH * math.cos(a)}, {width}, {top + D / math.cos(a) + 0.1}]
@@ -91,8 +113,7 @@ size = [{LENGTH * math.cos(a)}, {width}, {top + D / math.cos(a) + 0.1}]
 path = "{asc}"
 offset = [0.0, 0.0, 0.0]
 [[fluid]]
-min = [{x0}, 0.0, 0.0]
-max = [{x1}, {width}, {top + D / math.cos(a) + 0.05}]
+{block}
 depth = {D / math.cos(a)}
 """
 
@@ -184,16 +205,18 @@ def main() -> None:
     ap.add_argument("--dx", type=float, default=0.01)
     ap.add_argument("--end", type=float, default=0.4)
     ap.add_argument("--width", type=float, default=WIDTH, help="the channel's width (m)")
+    ap.add_argument("--ends", choices=("vertical", "normal"), default="vertical",
+                    help="the raster run's block: cut vertically (a box), or the channel run's own (an STL block)")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE for both runs (results named after it)")
     args = ap.parse_args()
     name = "raster_slope" + ("" if args.dx == 0.01 else f"_{args.dx:g}") + (
-        "" if args.width == 0.1 else f"_w{args.width:g}") + "".join(
+        "" if args.width == 0.1 else f"_w{args.width:g}") + ("" if args.ends == "vertical" else "_normal_ends") + "".join(
         "_" + set_label(kv) for kv in args.set)
     root = Path("runs") / name
     root.mkdir(parents=True, exist_ok=True)
     a = run("slope", slope_case(args.dx, args.end, args.width), root / "slope", args.set)
-    b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve(), args.width), root / "raster",
-            args.set)
+    b = run("raster", raster_case(args.dx, args.end, (root / "plane.asc").resolve(), args.width, args.ends),
+            root / "raster", args.set)
     save_run(name, plot, compare(a, b, args.dx))
 
 

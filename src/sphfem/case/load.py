@@ -154,7 +154,7 @@ def _resolve_paths(data: dict, base: Path) -> None:
     terrain = data.get("terrain")
     if isinstance(terrain, dict) and isinstance(terrain.get("path"), str) and not Path(terrain["path"]).is_absolute():
         terrain["path"] = str((base / terrain["path"]).resolve())
-    for section in ("obstacle", "body"):
+    for section in ("obstacle", "body", "fluid"):
         items = data.get(section)
         if not isinstance(items, list):
             continue
@@ -173,10 +173,13 @@ def _own_keys(where: str, what: str, item, only: dict[str, str]) -> None:
 
 
 def _obstacle_shapes(case: Case, tol: float) -> None:
-    """Keys that belong to other shapes are errors; a polygon's or STL surface's bounding box becomes min / max."""
+    """Keys that belong to other shapes are errors; a polygon's or STL surface's bounding box becomes min / max
+    (of obstacles and of fluid blocks)."""
     only = {"vertices": "polygon", "path": "stl", "rotate": "stl", "translate": "stl"}
-    for k, o in enumerate(case.obstacle):
-        _own_keys(f"obstacle[{k}]", "obstacle", o, only)
+    items = [(f"obstacle[{k}]", "obstacle", o) for k, o in enumerate(case.obstacle)]
+    items += [(f"fluid[{k}]", "fluid block", b) for k, b in enumerate(case.fluid)]
+    for where, what, o in items:
+        _own_keys(where, what, o, only)
         if o.shape not in ("polygon", "stl"):
             continue
         if o.shape == "polygon":
@@ -184,15 +187,15 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
             edges = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
             area = 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
             if edges.min() <= tol or area <= tol * float(edges.max()):
-                raise CaseError(f"obstacle[{k}].vertices = {o.vertices}: a repeated corner or no area; give 3 or more "
+                raise CaseError(f"{where}.vertices = {o.vertices}: a repeated corner or no area; give 3 or more "
                                 "distinct corners of a polygon")
         try:
             lo, hi = obstacle_bounds(o)
         except ShapeError as exc:
-            raise CaseError(f"obstacle[{k}].path: {exc}") from None
+            raise CaseError(f"{where}.path: {exc}") from None
         for key, given, value in (("min", o.min, lo), ("max", o.max, hi)):
             if given is not None and max(abs(a - b) for a, b in zip(given, value)) > tol:
-                raise CaseError(f"obstacle[{k}].{key} = {given}: the {o.shape}'s bounding box has {key} {value}; "
+                raise CaseError(f"{where}.{key} = {given}: the {o.shape}'s bounding box has {key} {value}; "
                                 f"leave min and max out for shape = {o.shape!r}")
         o.min, o.max = lo, hi
 
@@ -337,6 +340,10 @@ def check_geometry(case: Case) -> None:
     # along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs on through
     # it: its particles are those inside the tank); a fluid box may not
     periodic = case.tank.periodic or [False] * case.dim
+    for b in case.fluid:  # a shape reaching into the walls is cut by the tank
+        if b.shape != "box":
+            b.min = [min(max(v, 0.0), s) for v, s in zip(b.min, size)]
+            b.max = [min(max(v, 0.0), s) for v, s in zip(b.max, size)]
     boxes = [(f"fluid[{k}]", b.min, b.max, [False] * case.dim) for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max, periodic) for k, o in enumerate(case.obstacle)]
     for key, lo, hi, may_reach_beyond in boxes:
@@ -359,9 +366,9 @@ def check_geometry(case: Case) -> None:
             if b.level <= lowest + 0.5 * dx:
                 raise CaseError(f"fluid[{k}].level = {b.level}: the box's lowest corner is at height {lowest:.4g} m "
                                 "(against gravity); a level at or below it keeps no fluid")
-    for k, b in enumerate(case.fluid):
+    for k, b in enumerate(case.fluid):  # a shaped block has its solids cut out
         for m, o in enumerate(case.obstacle):
-            if o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):
+            if b.shape == "box" and o.shape == "box" and _boxes_overlap(b.min, b.max, o.min, o.max, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps obstacle[{m}] ({o.name}); fluid may only touch it")
     for m, o in enumerate(case.obstacle):
         if o.shape == "cylinder":
@@ -371,7 +378,7 @@ def check_geometry(case: Case) -> None:
     for k, b in enumerate(case.fluid):
         for m, sol in enumerate(case.solid):
             lo, hi = _solid_box(sol)
-            if lo is not None and _boxes_overlap(b.min, b.max, lo, hi, tol):
+            if b.shape == "box" and lo is not None and _boxes_overlap(b.min, b.max, lo, hi, tol):
                 raise CaseError(f"fluid[{k}] ({b.name}) overlaps solid[{m}] ({sol.name}); fluid may only touch it")
     names = [o.name for o in case.obstacle]
     for n in names:
@@ -413,8 +420,8 @@ def check_geometry(case: Case) -> None:
     for k, a in enumerate(case.fluid):
         for m in range(k):
             b = case.fluid[m]
-            if _boxes_overlap(a.min, a.max, b.min, b.max, tol):
-                raise CaseError(f"fluid[{k}] ({a.name}) overlaps fluid[{m}] ({b.name}); blocks may only touch")
+            if a.shape == b.shape == "box" and _boxes_overlap(a.min, a.max, b.min, b.max, tol):
+                raise CaseError(f"fluid[{k}] ({a.name}) overlaps fluid[{m}] ({b.name}); boxes may only touch")
 
 
 def _check_sensor(case: Case, k: int, pr) -> None:

@@ -89,8 +89,21 @@ class TerrainSpec(Section):
 
 class FluidBlock(Section):
     name: str = _f("fluid", "label of the block")
-    min: list[float] = _f(..., "lower corner of the box of fluid", "m")
-    max: list[float] = _f(..., "upper corner of the box of fluid", "m")
+    shape: Literal["box", "polygon", "stl"] = _f(
+        "box", "'box': the box [min, max]; 'polygon' (2-D): the polygon through `vertices`; 'stl' (3-D): the inside "
+        "of the closed surface of the STL file `path` (a landslide source, a reservoir of any shape). A shape's "
+        "fluid stands on the tank's lattice, at the points inside it; obstacles and bodies inside it are cut out, "
+        "and where it overlaps another block the block listed first keeps the fluid")
+    min: list[float] | None = _f(None, "lower corner of the box of fluid; for 'polygon' and 'stl' filled in from "
+                                 "the shape", "m")
+    max: list[float] | None = _f(None, "upper corner of the box of fluid", "m")
+    vertices: list[list[float]] | None = _f(None, "'polygon': the corners [x, y] in order (3 or more)", "m")
+    path: str | None = _f(None, "'stl': the STL file (ASCII or binary), relative to the case file's folder; units m "
+                          "after `scale`")
+    scale: float = _f(1.0, "'stl': factor on the file's coordinates (0.001 for a file in mm)", "", gt=0.0)
+    rotate: list[float] | None = _f(None, "'stl': turns about the x, y and z axes through the file's origin, in that "
+                                    "order, after scaling", "degrees")
+    translate: list[float] | None = _f(None, "'stl': displacement after scaling and turning", "m")
     level: float | None = _f(
         None, "the surface of the water at rest: the box keeps the fluid below this height, measured against gravity "
         "from the case frame's origin (with tank.slope, the world height above the floor's upstream end: a "
@@ -179,6 +192,22 @@ class Obstacle(Section):
 
 SHAPE_KEYS = {"box": ["min", "max"], "cylinder": ["min", "max"], "sphere": ["min", "max"], "polygon": ["vertices"],
               "stl": ["path"]}  # the keys each obstacle or body shape needs
+
+
+def _shape_keys(where: str, item, dim: int, checks: list) -> None:
+    """An obstacle's or fluid block's shape: the keys it needs are given, it belongs to the case's dimension, its
+    vertices and turns have their lengths (appended to ``checks`` as (key, value, length))."""
+    for w in SHAPE_KEYS[item.shape]:
+        if getattr(item, w) is None:
+            raise ValueError(f"{where}.{w}: missing key (needed with shape = {item.shape!r})")
+    if item.shape in ("polygon", "stl") and dim != (2 if item.shape == "polygon" else 3):
+        raise ValueError(f"{where}.shape = {item.shape!r}: only in a {5 - dim}-D case "
+                         f"({'polygon' if dim == 3 else 'stl'} is the {dim}-D one)")
+    if item.shape == "polygon":
+        if len(item.vertices) < 3:
+            raise ValueError(f"{where}.vertices: {len(item.vertices)} corners, a polygon needs 3 or more")
+        checks += [(f"{where}.vertices[{j}]", v, 2) for j, v in enumerate(item.vertices)]
+    checks += [(f"{where}.{w}", getattr(item, w), 3) for w in ("rotate", "translate") if getattr(item, w) is not None]
 
 
 class Body(Section):
@@ -567,6 +596,8 @@ class Case(Section):
                            if getattr(ld, w) is not None]
         checks += [(f"solid[{k}].load[{j}].acceleration", ld.acceleration, d) for k, sol in enumerate(self.solid)
                    for j, ld in enumerate(sol.load) if ld.acceleration is not None]
+        for k, b in enumerate(self.fluid):
+            _shape_keys(f"fluid[{k}]", b, d, checks)
         checks += [(f"fluid[{k}].{w}", getattr(b, w), d) for k, b in enumerate(self.fluid) for w in ("min", "max", "velocity")
                    if getattr(b, w) is not None]
         for k, src in enumerate(self.source):
@@ -579,19 +610,8 @@ class Case(Section):
             if src.velocity is not None:
                 checks.append((f"source[{k}].velocity", src.velocity, d))
         for k, o in enumerate(self.obstacle):
-            for w in SHAPE_KEYS[o.shape]:
-                if getattr(o, w) is None:
-                    raise ValueError(f"obstacle[{k}].{w}: missing key (needed with shape = {o.shape!r})")
-            if o.shape in ("polygon", "stl") and d != (2 if o.shape == "polygon" else 3):
-                raise ValueError(f"obstacle[{k}].shape = {o.shape!r}: only in a {5 - d}-D case "
-                                 f"({'polygon' if d == 3 else 'stl'} is the {d}-D one)")
-            if o.shape == "polygon":
-                if len(o.vertices) < 3:
-                    raise ValueError(f"obstacle[{k}].vertices: {len(o.vertices)} corners, a polygon needs 3 or more")
-                checks += [(f"obstacle[{k}].vertices[{j}]", v, 2) for j, v in enumerate(o.vertices)]
+            _shape_keys(f"obstacle[{k}]", o, d, checks)
             checks += [(f"obstacle[{k}].{w}", getattr(o, w), d) for w in ("min", "max") if getattr(o, w) is not None]
-            checks += [(f"obstacle[{k}].{w}", getattr(o, w), 3) for w in ("rotate", "translate")
-                       if getattr(o, w) is not None]
         if self.physics.gravity is not None:
             checks.append(("physics.gravity", self.physics.gravity, d))
         if self.terrain is not None:

@@ -16,6 +16,7 @@ a stable state of the SPH pressure force, the body-centred one is (at the defaul
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 def axis_points(a: float, b: float, dx: float, shifted: bool) -> np.ndarray:
@@ -68,6 +69,55 @@ def fluid_box(lo, hi, dx: float, edges=None) -> np.ndarray:
     if edges is None:
         return grid_points(*[a + dx * (np.arange(n) + 0.5) for a, n in zip(lo, box_cells(lo, hi, dx))])
     return bcc_points(lo, np.asarray(lo, float) + box_cells(lo, hi, dx) * dx, edges)
+
+
+def block_box(b, dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """The box [lo, hi] whose lattice (:func:`fluid_box`) a fluid block is cut from: a box block's own; for a
+    shaped block (``shape`` 'polygon' or 'stl', its min / max its bounding box) the tank's lattice cells that
+    cover it, so that its fluid stands on the lattice of the tank's walls."""
+    lo, hi = np.asarray(b.min, float), np.asarray(b.max, float)
+    if getattr(b, "shape", "box") == "box":
+        return lo, hi
+    return dx * np.floor(lo / dx + 1e-9), dx * np.ceil(hi / dx - 1e-9)
+
+
+def block_columns(block: np.ndarray, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical columns of a block's lattice points ``block`` (m, dim): their horizontal positions (c, dim - 1)
+    and the highest point of the columns within ``spread`` of each along every axis (on the body-centred lattice
+    the other sublattice's columns, whose tops lie a layer apart)."""
+    cols, inverse = np.unique(np.round(block[:, :-1] / 1e-9), axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    top = np.full(len(cols), -np.inf)
+    np.maximum.at(top, inverse, block[:, -1])
+    centre = np.zeros((len(cols), block.shape[1] - 1))
+    np.add.at(centre, inverse, block[:, :-1])
+    centre /= np.bincount(inverse)[:, None]
+    if spread > 0.0:
+        near = cKDTree(centre).query_ball_point(centre, spread * (1.0 + 1e-9), p=np.inf)
+        top = np.array([top[k].max() for k in near])
+    return centre, top
+
+
+def nearest_column(points: np.ndarray, centre: np.ndarray, reach: float) -> np.ndarray:
+    """Index of the column (``centre``, from :func:`block_columns`) nearest each point horizontally, within
+    ``reach`` along every axis (as a box's footprint margin); -1 where none is."""
+    dist, k = cKDTree(centre).query(points[:, :-1], p=np.inf, distance_upper_bound=reach * (1.0 + 1e-9))
+    return np.where(np.isfinite(dist), k, -1)
+
+
+def column_pressure(points: np.ndarray, block: np.ndarray, rho: float, g: float, half: float, reach: float,
+                    spread: float = 0.0) -> np.ndarray:
+    """Pressure (Pa) at rest under a block of fluid of any shape, given by its lattice points ``block``:
+    rho g (top + half - z), top that of the column nearest each point (:func:`block_columns`,
+    :func:`nearest_column`; 0 beyond ``reach`` and above the top). Below the block it grows on into the walls."""
+    p = np.zeros(points.shape[0])
+    if not len(block) or not len(points):
+        return p
+    centre, top = block_columns(block, spread)
+    k = nearest_column(points, centre, reach)
+    near = k >= 0
+    p[near] = rho * g * np.maximum(0.0, top[k[near]] + half - points[near, -1])
+    return p
 
 
 def particle_volume(dx: float, dim: int, edges=None) -> float:
@@ -225,4 +275,5 @@ def hydrostatic_pressure(points: np.ndarray, blocks, g: float, margin: float, gr
 
 
 __all__ = ["BCC_EDGE", "bcc_points", "bcc_walls", "tank_edges", "box_cells", "fluid_box", "layer_half",
-           "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure"]
+           "particle_volume", "tank_walls", "tank_faces", "hydrostatic_pressure", "block_box", "block_columns",
+           "nearest_column", "column_pressure"]

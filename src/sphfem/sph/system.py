@@ -18,10 +18,14 @@ from ..case.schema import Case
 from ..errors import Unstable
 from ..geometry.lattice import (
     LID_FACE,
+    block_box,
+    block_columns,
     box_cells,
+    column_pressure,
     fluid_box,
     hydrostatic_pressure,
     layer_half,
+    nearest_column,
     particle_volume,
     tank_edges,
     tank_faces,
@@ -124,13 +128,20 @@ def tank_lattice(case: Case) -> np.ndarray | None:
 
 def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float, half: float) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
-    :func:`fluid_box`), below its ``level`` by at least ``half`` (half the lattice's vertical layer spacing:
-    :func:`sphfem.geometry.lattice.layer_half`), within its ``depth`` above the terrain's layer base (``gap``,
-    :func:`sphfem.geometry.terrain.layer_base`); solids are not cut here."""
+    :func:`fluid_box`; a shaped block's points inside its polygon or surface), below its ``level`` by at least
+    ``half`` (half the lattice's vertical layer spacing: :func:`sphfem.geometry.lattice.layer_half`), within its
+    ``depth`` above the terrain's layer base (``gap``, :func:`sphfem.geometry.terrain.layer_base`); solids are
+    not cut here."""
     inside = np.ones(pts.shape[0], dtype=bool)
-    for a, (lo, n) in enumerate(zip(b.min, box_cells(b.min, b.max, dx))):
+    box_lo, box_hi = block_box(b, dx)
+    for a, (lo, n) in enumerate(zip(box_lo, box_cells(box_lo, box_hi, dx))):
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
         inside &= (cell >= 0) & (cell < n)
+    if b.shape != "box":  # the lattice points inside the shape (its depth as an obstacle's) and the tank (the
+        # bounding box, clipped to the tank by the case's checks)
+        inside &= np.all((pts >= np.asarray(b.min) - 1e-9 * dx) & (pts <= np.asarray(b.max) + 1e-9 * dx), axis=1)
+        if inside.any():
+            inside[inside] = obstacle_depth(b, pts[inside]) > 1e-9 * dx
     if b.level is not None:  # below a surface level in the world: the height against gravity
         inside &= pts @ up <= b.level - half + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
@@ -178,8 +189,8 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     half = layer_half(dx, edges)
     parts = []
     for b in case.fluid:
-        lo = np.asarray(b.min, float)
-        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, b.max, dx) + k) * dx, dx, edges)
+        lo, hi = block_box(b, dx)
+        pts = fluid_box(lo - k * dx, lo + (box_cells(lo, hi, dx) + k) * dx, dx, edges)
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
@@ -318,13 +329,16 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     edges = tank_lattice(case)
     volume, half = particle_volume(dx, dim, edges), layer_half(dx, edges)
     for k, b in enumerate(case.fluid):
-        pts = fluid_box(b.min, b.max, dx, edges)
+        pts = fluid_box(*block_box(b, dx), dx, edges)
         pts = pts[in_block(b, pts, terrain, up, dx, gap, half) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
+        for other in case.fluid[:k] if b.shape != "box" else ():  # a shape overlapping an earlier block
+            pts = pts[~in_block(other, pts, terrain, up, dx, gap, half)]
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
         fluid_vel.append(np.tile(np.pad(np.asarray(b.velocity or [0.0] * dim, float), (0, 3 - dim)), (pts.shape[0], 1)))
     xf = np.concatenate(fluid_parts)
+    lattice_f = xf  # before the jitter and the packing: a shaped block's columns (its initial pressure)
     if case.particles.jitter > 0:  # an ensemble member: the same lattice, shuffled a little (seeded)
         rng = np.random.default_rng(case.particles.seed)
         xf = xf + rng.uniform(-case.particles.jitter, case.particles.jitter, xf.shape) * dx
@@ -379,15 +393,43 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     h_max = fluid_height(case)
     c0 = sound_speed(case)
 
-    blocks = [(b.min, b.max, rho0[phase_of(case, b.material)], b.level) if b.level is not None
-              else (b.min, b.max, rho0[phase_of(case, b.material)]) for b in case.fluid if b.depth is None]
-    layer_blocks = [(b.min, b.max, rho0[phase_of(case, b.material)], b.depth) for b in case.fluid if b.depth is not None]
+    # the initial pressure at rest: boxes stacked by their weight per area (a box under a level, a layer on the
+    # ground by theirs); a shape by the height of its own columns, or its level or layer, on its own points and on
+    # the boundary particles under and beside its columns
+    rho_of = [rho0[phase_of(case, b.material)] for b in case.fluid]
+
+    def weight(k, b):
+        return (b.min, b.max, rho_of[k], b.level) if b.level is not None else (b.min, b.max, rho_of[k])
+
+    boxes = [k for k, b in enumerate(case.fluid) if b.shape == "box"]
+    blocks = [weight(k, case.fluid[k]) for k in boxes if case.fluid[k].depth is None]
+    layer_blocks = [(b.min, b.max, rho_of[k], b.depth) for k, b in enumerate(case.fluid) if b.depth is not None
+                    and b.shape == "box"]
     eid = EOS[ph.eos]
+    margin = (layers + 0.5) * dx
     p_f = (hydrostatic_pressure(xf, blocks, g_down, 0.0, g[:dim])
            + layer_pressure(terrain, xf, layer_blocks, g_down, 0.0, dx, gap))
+    p_b = (hydrostatic_pressure(xb, blocks, g_down, margin, g[:dim])
+           + layer_pressure(terrain, xb, layer_blocks, g_down, margin, dx, gap))
+    block_of = np.concatenate(fluid_body)
+    spread = 0.0 if edges is None else 0.5 * float(np.max(edges[:-1]))  # bcc: the other sublattice's columns
+    for k, b in enumerate(case.fluid):
+        own = block_of == k
+        if b.shape == "box" or not own.any():
+            continue
+        if b.level is None and b.depth is None:
+            p_f[own] += column_pressure(xf[own], lattice_f[own], rho_of[k], g_down, half, dx, spread)
+            p_b += column_pressure(xb, lattice_f[own], rho_of[k], g_down, half, margin + half, spread)
+            continue
+        beside = nearest_column(xb, block_columns(lattice_f[own])[0], margin + half) >= 0
+        if b.depth is not None:
+            layer = [(b.min, b.max, rho_of[k], b.depth)]
+            p_f[own] += layer_pressure(terrain, xf[own], layer, g_down, 0.0, dx, gap)
+            p_b[beside] += layer_pressure(terrain, xb[beside], layer, g_down, np.inf, dx, gap)
+        else:
+            p_f[own] += hydrostatic_pressure(xf[own], [weight(k, b)], g_down, 0.0, g[:dim])
+            p_b[beside] += hydrostatic_pressure(xb[beside], [weight(k, b)], g_down, np.inf, g[:dim])
     rho_f = density_at_pressure(eid, p_f, rho0[phase_f], c0, ph.gamma)
-    p_b = (hydrostatic_pressure(xb, blocks, g_down, (layers + 0.5) * dx, g[:dim])
-           + layer_pressure(terrain, xb, layer_blocks, g_down, (layers + 0.5) * dx, dx, gap))
     rho_b = np.maximum(density_at_pressure(eid, p_b, ph.rho0, c0, ph.gamma), ph.rho0)
     h = case.h_over_dx * dx
     if ph.dry_wall_debt:  # the cover the fluid that reaches a wall later will give it (sph.boundary)

@@ -1,0 +1,90 @@
+"""Fluid blocks of any shape (``fluid.shape``): a polygon (2-D) or a closed STL surface (3-D) filled on the tank's
+lattice, with the initial pressure of its own columns (sphfem.geometry.lattice.column_pressure)."""
+
+import copy
+
+import numpy as np
+import pytest
+
+from sphfem.case import load_case
+from sphfem.case.load import CaseError
+from sphfem.sph.system import build_particles
+
+trimesh = pytest.importorskip("trimesh")
+
+RHO, G = 1000.0, 9.81
+
+
+def _case_2d(fluid: dict, dx: float = 0.01) -> dict:
+    return {"dim": 2, "particles": {"dx": dx}, "tank": {"size": [0.6, 0.4]}, "fluid": [fluid], "time": {"end": 0.1}}
+
+
+def _same_state(a: dict, b: dict) -> None:
+    sa, _ = build_particles(load_case(a))
+    sb, _ = build_particles(load_case(b))
+    assert sa.n == sb.n and (sa.fluid == 1).sum() == (sb.fluid == 1).sum()
+    np.testing.assert_allclose(sb.pos, sa.pos, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(sb.p, sa.p, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sb.rho, sa.rho, rtol=0, atol=1e-9)
+
+
+def test_polygon_block_is_the_box():
+    """A rectangle polygon gives the box block's particles, pressures and densities (walls included)."""
+    box = _case_2d({"min": [0.0, 0.0], "max": [0.3, 0.2]})
+    poly = _case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.3, 0.2], [0.0, 0.2]]})
+    _same_state(box, poly)
+
+
+@pytest.mark.parametrize("lattice", ["cubic", "bcc"])
+def test_stl_block_is_the_box(tmp_path, lattice):
+    """An STL box (coordinates exact in float32) gives the box block's state, on either lattice."""
+    mesh = trimesh.creation.box(extents=[0.25, 0.125, 0.125])
+    mesh.apply_translation([0.125, 0.0625, 0.0625])
+    mesh.export(tmp_path / "block.stl")
+    box = {"dim": 3, "particles": {"dx": 0.025, "lattice": lattice}, "tank": {"size": [0.5, 0.125, 0.25]},
+           "fluid": [{"min": [0.0, 0.0, 0.0], "max": [0.25, 0.125, 0.125]}], "time": {"end": 0.1}}
+    stl = copy.deepcopy(box)
+    stl["fluid"] = [{"shape": "stl", "path": str(tmp_path / "block.stl")}]
+    _same_state(box, stl)
+
+
+def test_wedge_holds_its_area_and_its_columns_weight():
+    """A right-angled wedge of water against the left wall, its surface falling from 0.2 m to 0 over 0.3 m: the
+    particles hold the triangle's area within half a spacing along its sloping side, and each starts with the
+    pressure of the water above it, rho g (s(x) - z), within half a spacing's head (each column's surface is
+    taken half a spacing above its top particle, which stands up to dx below the line)."""
+    dx = 0.005
+    wedge = _case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.0, 0.2]]}, dx)
+    st, _ = build_particles(load_case(wedge))
+    fl = st.fluid == 1
+    x, z = st.pos[fl, 0], st.pos[fl, 1]
+    area = 0.5 * 0.3 * 0.2
+    assert abs(fl.sum() * dx**2 - area) < 0.5 * dx * np.hypot(0.3, 0.2)
+    assert np.all(z < 0.2 * (1.0 - x / 0.3))  # inside the triangle
+    surface = 0.2 * (1.0 - x / 0.3)
+    err = st.p[fl] - RHO * G * (surface - z)
+    assert np.abs(err).max() < RHO * G * 0.5 * dx  # measured 0.33 dx of head
+    assert abs(err.mean()) < RHO * G * 0.1 * dx  # measured 0.011 dx
+
+
+def test_shape_keys_refused():
+    """A shape's keys are checked as an obstacle's are, with the fluid block named."""
+    with pytest.raises(CaseError, match=r"fluid\[0\]\.vertices: missing key"):
+        load_case(_case_2d({"shape": "polygon"}))
+    with pytest.raises(CaseError, match=r"fluid\[0\]\.shape = 'stl': only in a 3-D case"):
+        load_case(_case_2d({"shape": "stl", "path": "x.stl"}))
+    with pytest.raises(CaseError, match=r"fluid\[0\]\.vertices: only with shape = 'polygon'"):
+        load_case(_case_2d({"min": [0.0, 0.0], "max": [0.3, 0.2], "vertices": [[0, 0], [1, 0], [0, 1]]}))
+    with pytest.raises(CaseError, match=r"fluid\[0\]\.min = .*leave min and max out"):
+        load_case(_case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.0, 0.2]],
+                            "min": [0.1, 0.0]}))
+
+
+def test_open_stl_block_refused(tmp_path):
+    mesh = trimesh.creation.box(extents=[0.1, 0.1, 0.1])
+    mesh.update_faces(np.arange(len(mesh.faces) - 2))  # two triangles gone: open
+    mesh.export(tmp_path / "open.stl")
+    case = {"dim": 3, "particles": {"dx": 0.02}, "tank": {"size": [0.4, 0.2, 0.3]},
+            "fluid": [{"shape": "stl", "path": str(tmp_path / "open.stl")}], "time": {"end": 0.1}}
+    with pytest.raises(CaseError, match=r"fluid\[0\]\.path: .*not closed"):
+        load_case(case)
