@@ -79,12 +79,19 @@ def write_plane(path: Path, width: float = WIDTH) -> float:
     return top
 
 
-def write_block(path: Path, width: float = WIDTH) -> None:
-    """The channel run's block as a closed surface in the channel's frame (ends normal to the floor), reaching
-    beyond its floor, top and sides, which the ground, the layer's depth and the tank cut."""
+def channel_block(dx: float) -> tuple[float, float]:
+    """Length and thickness of the channel run's block as its lattice fills it (a box holds the count of dx
+    nearest its extent: 23 x 13 at dx = 0.0075 for 0.17 x 0.1 m)."""
+    return round(LB / dx) * dx, round(D / dx) * dx
+
+
+def write_block(path: Path, dx: float, width: float = WIDTH) -> None:
+    """The channel run's block (:func:`channel_block`) as a closed surface in the channel's frame, ends normal to
+    the floor, reaching beyond its floor, top and sides, which the ground, the layer's depth and the tank cut."""
     import trimesh
 
-    lo, hi = np.array([S0, -CELL, -0.5 * D]), np.array([S0 + LB, width + CELL, 1.5 * D])
+    length, thick = channel_block(dx)
+    lo, hi = np.array([S0, -CELL, -0.5 * thick]), np.array([S0 + length, width + CELL, 1.5 * thick])
     box = trimesh.creation.box(extents=hi - lo)
     box.apply_translation(0.5 * (lo + hi))
     box.export(path)
@@ -92,13 +99,16 @@ def write_block(path: Path, width: float = WIDTH) -> None:
 
 def raster_case(dx: float, end: float, asc: Path, width: float = WIDTH, ends: str = "vertical") -> str:
     """The world-frame run on the raster. ``ends``: 'vertical', a box cut through the channel run's ends at
-    mid-depth; 'normal', the channel run's block itself (an STL block turned onto the plane), ends normal to it."""
+    mid-depth, d / cos(theta) deep; 'normal', the channel run's block as its lattice fills it (an STL block turned
+    onto the plane, ends normal to it, :func:`channel_block`)."""
     a = math.radians(SLOPE)
     top = write_plane(asc, width)
     x0 = S0 * math.cos(a) + 0.5 * D * math.sin(a)  # vertical cuts through the channel run's ends at mid-depth
     x1 = (S0 + LB) * math.cos(a) + 0.5 * D * math.sin(a)
+    depth = D / math.cos(a)
     if ends == "normal":
-        write_block(asc.with_name("block.stl"), width)
+        write_block(asc.with_name("block.stl"), dx, width)
+        depth = channel_block(dx)[1] / math.cos(a)
         block = f"""shape = "stl"
 path = "{asc.with_name('block.stl')}"
 rotate = [0.0, {-SLOPE}, 0.0]
@@ -114,7 +124,7 @@ path = "{asc}"
 offset = [0.0, 0.0, 0.0]
 [[fluid]]
 {block}
-depth = {D / math.cos(a)}
+depth = {depth}
 """
 
 

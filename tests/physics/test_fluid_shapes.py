@@ -88,3 +88,22 @@ def test_open_stl_block_refused(tmp_path):
             "fluid": [{"shape": "stl", "path": str(tmp_path / "open.stl")}], "time": {"end": 0.1}}
     with pytest.raises(CaseError, match=r"fluid\[0\]\.path: .*not closed"):
         load_case(case)
+
+
+def test_wedge_collapses(tmp_path):
+    """Released, the wedge runs as any block does: nothing removed, its mass kept, its centre of mass falling."""
+    from sphfem.simulation import Simulation
+
+    wedge = _case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.0, 0.2]]}, 0.01)
+    wedge["time"]["end"] = 0.1
+    wedge["output"] = {"vtk": False}
+    sim = Simulation(load_case(wedge), tmp_path / "wedge")
+    fl0 = sim.fluid.state.fluid == 1
+    z0 = sim.fluid.state.pos[fl0, 1].mean()
+    n0, m0 = fl0.sum(), sim.fluid.state.mass[fl0].sum()
+    summary = sim.run()
+    s = sim.fluid.state
+    fl = s.fluid == 1
+    assert summary["status"] == "completed" and summary["removed_particles"] == 0
+    assert fl.sum() == n0 and s.mass[fl].sum() == pytest.approx(m0, rel=1e-12)
+    assert s.pos[fl, 1].mean() < z0 - 1e-3

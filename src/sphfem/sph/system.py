@@ -401,10 +401,9 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     def weight(k, b):
         return (b.min, b.max, rho_of[k], b.level) if b.level is not None else (b.min, b.max, rho_of[k])
 
-    boxes = [k for k, b in enumerate(case.fluid) if b.shape == "box"]
-    blocks = [weight(k, case.fluid[k]) for k in boxes if case.fluid[k].depth is None]
-    layer_blocks = [(b.min, b.max, rho_of[k], b.depth) for k, b in enumerate(case.fluid) if b.depth is not None
-                    and b.shape == "box"]
+    boxes = [(k, b) for k, b in enumerate(case.fluid) if b.shape == "box"]
+    blocks = [weight(k, b) for k, b in boxes if b.depth is None]
+    layer_blocks = [(b.min, b.max, rho_of[k], b.depth) for k, b in boxes if b.depth is not None]
     eid = EOS[ph.eos]
     margin = (layers + 0.5) * dx
     p_f = (hydrostatic_pressure(xf, blocks, g_down, 0.0, g[:dim])
