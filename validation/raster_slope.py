@@ -5,17 +5,20 @@ The same water in both: a block d = 0.1 m thick (normal to the floor) and 0.17 m
 world: 16 dx at dx = 0.01), 0.6 m down a 1.9 m flume 0.1 m wide, released at rest and sliding down the
 frictionless floor. Run once in the channel frame (``tank.slope = 20``: a box of fluid on a flat floor, gravity
 turned) and once in the world frame on a raster of the plane (``[terrain]``, written here as an ESRI ASCII grid;
-the block a ``fluid.depth`` of d / cos(20 deg) above the ground, its ends cut vertically through the mid-depth of
-the channel run's ends, which keeps its volume).
+the block a ``fluid.depth`` of d / cos(20 deg) above the ground). ``--ends normal`` (the comparison issue 12's
+target is judged on): the raster's block is the channel run's own, an STL box turned onto the plane (ends normal
+to it, its length and thickness those the channel run's lattice holds). ``--ends vertical`` (the default, the
+comparison before fluid blocks had shapes): a box whose ends are cut vertically through the mid-depth of the
+channel run's ends, which keeps its volume but not its shape.
 Both with the same c0. The front (the furthest fluid particle within 2h - dx/2 of the floor, measured along the
 floor from the flume's upstream end) is taken every 0.01 s, and the block's centroid, which a frictionless floor
 lets slide at g sin(theta) t^2 / 2 whatever the block's shape, is compared with that. Writes
 validation/results/raster_slope.png and .json (named after --dx, --width and --set where they are not the
-defaults). Target (issue 12): the two fronts within one dx. At t = 0 they differ by the ends' shapes (the
-vertical cut's foot lies (d/2) tan(theta) = 1.8 dx beyond the normal cut's); the metrics give the difference at
-the start, every 0.1 s, and the largest from 0.1 s on.
+defaults). Target (issue 12): the two fronts within one dx. With vertical ends they differ at t = 0 by the ends'
+shapes (the vertical cut's foot lies (d/2) tan(theta) = 1.8 dx beyond the normal cut's); the metrics give the
+difference at the start, every 0.1 s, and the largest from 0.1 s on.
 
-    python validation/raster_slope.py [--dx 0.01] [--end 0.4] [--width 0.1] [--set KEY=VALUE ...]
+    python validation/raster_slope.py [--dx 0.01] [--end 0.4] [--width 0.1] [--ends normal] [--set KEY=VALUE ...]
 
 2.5 minutes on 2 cores at dx = 0.01 m, 5.5 at 0.0075.
 """

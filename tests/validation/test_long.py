@@ -171,10 +171,11 @@ def test_surface_level():
 
 def test_raster_in_raster_out():
     """Issue 12: a raster of a plane tilted at 20 degrees gives the run of tank.slope = 20: the fronts within one
-    dx (from 0.1 s on; at t = 0 the blocks' ends differ in shape by 1.6 dx), the same mass. Measured: 1.08 dx at
-    dx = 0.01 (6.2 dx at 0.0075) -- this test fails (docs/validation.md)."""
-    run_script("validation/raster_slope.py")
-    m = metrics("raster_slope")
+    dx from 0.1 s on, the same mass, the same block of water in both (``--ends normal``: an STL block on the
+    raster, its ends normal to the plane as the channel run's are). Measured 0.49 dx at dx = 0.01 (docs/
+    validation.md; with the raster's block cut vertically at its ends, 0.91 dx here and 5.7 dx at 0.0075)."""
+    run_script("validation/raster_slope.py", "--ends", "normal")
+    m = metrics("raster_slope_normal_ends")
     assert m["mass_ratio_raster_to_slope"] == pytest.approx(1.0, abs=0.01)
     assert m["largest_front_difference_from_0.1_s_over_dx"] <= 1.0
 
