@@ -107,3 +107,10 @@ def test_wedge_collapses(tmp_path):
     assert summary["status"] == "completed" and summary["removed_particles"] == 0
     assert fl.sum() == n0 and s.mass[fl].sum() == pytest.approx(m0, rel=1e-12)
     assert s.pos[fl, 1].mean() < z0 - 1e-3
+
+
+def test_empty_block_refused():
+    """A sliver that holds no lattice point is an error naming the block, not a case without fluid."""
+    sliver = _case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.3], [0.3, 0.2995]]})
+    with pytest.raises(CaseError, match=r"fluid\[0\] \(fluid\): holds no fluid particle at dx = 0.01"):
+        build_particles(load_case(sliver))

@@ -333,6 +333,11 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         pts = pts[in_block(b, pts, terrain, up, dx, gap, half) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         for other in case.fluid[:k] if b.shape != "box" else ():  # a shape overlapping an earlier block
             pts = pts[~in_block(other, pts, terrain, up, dx, gap, half)]
+        if not len(pts):
+            from ..case.load import CaseError
+
+            raise CaseError(f"fluid[{k}] ({b.name}): holds no fluid particle at dx = {dx:g} (thinner than a spacing, "
+                            "or covered by the terrain, solids or other blocks); widen it or use a finer particles.dx")
         fluid_parts.append(pts)
         fluid_body.append(np.full(pts.shape[0], k, dtype=np.int32))
         fluid_phase.append(np.full(pts.shape[0], phase_of(case, b.material), dtype=np.int32))
