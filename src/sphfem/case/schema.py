@@ -500,7 +500,8 @@ class Case(Section):
     tank: Tank | None = Field(None, description="the tank (needed with fluid)")
     terrain: TerrainSpec | None = Field(None, description="3-D: the floor from an elevation raster; fluid blocks are "
                                         "cut where they lie under it (a lake: a box up to its level)")
-    fluid: list[FluidBlock] = Field(default_factory=list, description="blocks of fluid ([[fluid]] tables): boxes, polygons (2-D), STL volumes (3-D)")
+    fluid: list[FluidBlock] = Field(default_factory=list, description="blocks of fluid ([[fluid]] tables): boxes, "
+                                    "polygons (2-D), STL volumes (3-D)")
     material: list[Material] = Field(default_factory=list, description="fluid materials ([[material]] tables): "
                                      "density and rheology of each phase; a debris mixture from its Cv")
     source: list[Source] = Field(default_factory=list, description="rain and inlets ([[source]] tables)")
