@@ -114,3 +114,24 @@ def test_empty_block_refused():
     sliver = _case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.3], [0.3, 0.2995]]})
     with pytest.raises(CaseError, match=r"fluid\[0\] \(fluid\): holds no fluid particle at dx = 0.01"):
         build_particles(load_case(sliver))
+
+
+def test_overlap_keeps_the_first_block():
+    """A wedge over a box listed before it: the box keeps its particles, the wedge takes only its own points
+    outside the box (no lattice point twice); packed and with the dry walls' cover debt it builds as well."""
+    box = {"min": [0.0, 0.0], "max": [0.2, 0.1]}
+    wedge = {"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.0, 0.2]]}
+    case = _case_2d(box)
+    case["fluid"].append(wedge)
+    st, _ = build_particles(load_case(case))
+    fl = st.fluid == 1
+    alone, _ = build_particles(load_case(_case_2d(wedge)))
+    w = alone.pos[alone.fluid == 1]
+    in_box = (w[:, 0] < 0.2) & (w[:, 1] < 0.1)
+    assert np.bincount(st.body[fl]).tolist() == [200, int((~in_box).sum())]
+    assert len(np.unique(np.round(st.pos[fl] / 1e-9), axis=0)) == fl.sum()
+    packed = _case_2d(wedge)
+    packed["particles"]["relax"] = 20
+    packed["physics"] = {"dry_wall_debt": True}
+    st, derived = build_particles(load_case(packed))
+    assert (st.fluid == 1).sum() == (alone.fluid == 1).sum() and derived.packing[1] < derived.packing[0]
