@@ -135,3 +135,23 @@ def test_overlap_keeps_the_first_block():
     packed["physics"] = {"dry_wall_debt": True}
     st, derived = build_particles(load_case(packed))
     assert (st.fluid == 1).sum() == (alone.fluid == 1).sum() and derived.packing[1] < derived.packing[0]
+
+
+def test_shape_reaching_into_the_walls_is_cut_and_reloads(tmp_path):
+    """An STL block reaching below the floor is cut by the tank, and its resolved case (what a resumed run
+    reads) loads again with the shape's own bounding box."""
+    from sphfem.case.load import resolved_toml
+
+    mesh = trimesh.creation.box(extents=[0.2, 0.1, 0.2])
+    mesh.apply_transform(trimesh.transformations.rotation_matrix(0.3, [0.0, 1.0, 0.0]))
+    mesh.apply_translation([0.2, 0.05, 0.12])
+    mesh.export(tmp_path / "tilted.stl")
+    case = load_case({"dim": 3, "particles": {"dx": 0.02, "lattice": "cubic"}, "tank": {"size": [0.6, 0.1, 0.4]},
+                      "fluid": [{"shape": "stl", "path": str(tmp_path / "tilted.stl")}], "time": {"end": 0.1}})
+    assert case.fluid[0].min[2] < 0.0  # the shape's bounding box, not the tank's cut of it
+    st, _ = build_particles(case)
+    fl = st.fluid == 1
+    assert st.pos[fl, 2].min() > 0.0 and st.pos[fl, 1].max() < 0.1
+    assert (st.fluid == 1).sum() * 0.02**3 == pytest.approx(0.2 * 0.1 * 0.2, rel=0.05)  # 0.1 % of it lies below the floor
+    again = load_case(resolved_toml(case))
+    assert again.fluid[0].min == pytest.approx(case.fluid[0].min)

@@ -340,11 +340,12 @@ def check_geometry(case: Case) -> None:
     # along a periodic axis an obstacle may reach beyond the period (a pipe or a channel wall that runs on through
     # it: its particles are those inside the tank); a fluid box may not
     periodic = case.tank.periodic or [False] * case.dim
-    for b in case.fluid:  # a shape reaching into the walls is cut by the tank
-        if b.shape != "box":
-            b.min = [min(max(v, 0.0), s) for v, s in zip(b.min, size)]
-            b.max = [min(max(v, 0.0), s) for v, s in zip(b.max, size)]
-    boxes = [(f"fluid[{k}]", b.min, b.max, [False] * case.dim) for k, b in enumerate(case.fluid)]
+    def in_tank(v):  # a shape reaching into the walls is cut by the tank
+        return [min(max(x, 0.0), s) for x, s in zip(v, size)]
+
+    boxes = [(f"fluid[{k}]", b.min, b.max, [False] * case.dim) if b.shape == "box"
+             else (f"fluid[{k}] ({b.shape} inside the tank)", in_tank(b.min), in_tank(b.max), [False] * case.dim)
+             for k, b in enumerate(case.fluid)]
     boxes += [(f"obstacle[{k}]", o.min, o.max, periodic) for k, o in enumerate(case.obstacle)]
     for key, lo, hi, may_reach_beyond in boxes:
         for a in range(case.dim):

@@ -71,14 +71,16 @@ def fluid_box(lo, hi, dx: float, edges=None) -> np.ndarray:
     return bcc_points(lo, np.asarray(lo, float) + box_cells(lo, hi, dx) * dx, edges)
 
 
-def block_box(b, dx: float) -> tuple[np.ndarray, np.ndarray]:
+def block_box(b, dx: float, size) -> tuple[np.ndarray, np.ndarray]:
     """The box [lo, hi] whose lattice (:func:`fluid_box`) a fluid block is cut from: a box block's own; for a
     shaped block (``shape`` 'polygon' or 'stl', its min / max its bounding box) the tank's lattice cells that
-    cover it, so that its fluid stands on the lattice of the tank's walls."""
+    cover it, so that its fluid stands on the lattice of the tank's walls, within the tank [0, ``size``] (a
+    shape may reach into the walls: the tank cuts it)."""
     lo, hi = np.asarray(b.min, float), np.asarray(b.max, float)
     if getattr(b, "shape", "box") == "box":
         return lo, hi
-    return dx * np.floor(lo / dx + 1e-9), dx * np.ceil(hi / dx - 1e-9)
+    return (np.maximum(dx * np.floor(lo / dx + 1e-9), 0.0),
+            np.minimum(dx * np.ceil(hi / dx - 1e-9), np.asarray(size, float)))
 
 
 def block_columns(block: np.ndarray, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -126,22 +126,19 @@ def tank_lattice(case: Case) -> np.ndarray | None:
     return tank_edges(case.tank.size, case.particles.dx, top)
 
 
-def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float, half: float) -> np.ndarray:
+def in_block(b, pts: np.ndarray, terrain, up: np.ndarray, dx: float, gap: float, half: float, size) -> np.ndarray:
     """Which lattice points (n, dim) lie in fluid block ``b``'s own region: its box (the cells of
     :func:`fluid_box`; a shaped block's points inside its polygon or surface), below its ``level`` by at least
     ``half`` (half the lattice's vertical layer spacing: :func:`sphfem.geometry.lattice.layer_half`), within its
     ``depth`` above the terrain's layer base (``gap``, :func:`sphfem.geometry.terrain.layer_base`); solids are
-    not cut here."""
+    not cut here; a shape is cut by the tank [0, ``size``]."""
     inside = np.ones(pts.shape[0], dtype=bool)
-    box_lo, box_hi = block_box(b, dx)
+    box_lo, box_hi = block_box(b, dx, size)
     for a, (lo, n) in enumerate(zip(box_lo, box_cells(box_lo, box_hi, dx))):
         cell = np.floor((pts[:, a] - lo) / dx + 1e-9)
         inside &= (cell >= 0) & (cell < n)
-    if b.shape != "box":  # the lattice points inside the shape (its depth as an obstacle's) and the tank (the
-        # bounding box, clipped to the tank by the case's checks)
-        inside &= np.all((pts >= np.asarray(b.min) - 1e-9 * dx) & (pts <= np.asarray(b.max) + 1e-9 * dx), axis=1)
-        if inside.any():
-            inside[inside] = obstacle_depth(b, pts[inside]) > 1e-9 * dx
+    if b.shape != "box" and inside.any():  # the lattice points inside the shape (its depth as an obstacle's)
+        inside[inside] = obstacle_depth(b, pts[inside]) > 1e-9 * dx
     if b.level is not None:  # below a surface level in the world: the height against gravity
         inside &= pts @ up <= b.level - half + 1e-9 * dx
     if b.depth is not None:  # a layer: depth (vertically) of lattice rows from the lowest one allowed
@@ -189,13 +186,13 @@ def air_points(case: Case, fluid_tree: cKDTree, terrain, cut_trees, up: np.ndarr
     half = layer_half(dx, edges)
     parts = []
     for b in case.fluid:
-        lo, hi = block_box(b, dx)
+        lo, hi = block_box(b, dx, size)
         pts = fluid_box(lo - k * dx, lo + (box_cells(lo, hi, dx) + k) * dx, dx, edges)
         pts[:, periodic] = np.mod(pts[:, periodic], size[periodic])
         inside = np.all((pts[:, ~periodic] > 0.0) & (pts[:, ~periodic] < size[~periodic]), axis=1)
         pts = pts[inside]
         for other in case.fluid:
-            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, half)]
+            pts = pts[~in_block(other, pts, terrain, up, dx, PACKED_GAP, half, size)]
         parts.append(pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, PACKED_GAP)])
     air = np.concatenate(parts)
     if len(air) and fluid_tree.n:
@@ -220,7 +217,7 @@ def open_lattice(case: Case, xf: np.ndarray, xb: np.ndarray, terrain, cut_trees,
     near = cKDTree(xb).query(pts, distance_upper_bound=reach)[0]
     pts = pts[(near < reach) & (near >= 0.5 * dx * (1.0 - 1e-9))]
     for b in case.fluid:
-        pts = pts[~in_block(b, pts, terrain, up, dx, gap, half)]
+        pts = pts[~in_block(b, pts, terrain, up, dx, gap, half, case.tank.size)]
     pts = pts[clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx)]
     for inside in solids:
         if len(pts):
@@ -329,10 +326,11 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     edges = tank_lattice(case)
     volume, half = particle_volume(dx, dim, edges), layer_half(dx, edges)
     for k, b in enumerate(case.fluid):
-        pts = fluid_box(*block_box(b, dx), dx, edges)
-        pts = pts[in_block(b, pts, terrain, up, dx, gap, half) & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
+        pts = fluid_box(*block_box(b, dx, size), dx, edges)
+        pts = pts[in_block(b, pts, terrain, up, dx, gap, half, size)
+                  & clear_of_solids(pts, case.obstacle, cut_trees, terrain, dx, gap)]
         for other in case.fluid[:k] if b.shape != "box" else ():  # a shape overlapping an earlier block
-            pts = pts[~in_block(other, pts, terrain, up, dx, gap, half)]
+            pts = pts[~in_block(other, pts, terrain, up, dx, gap, half, size)]
         if not len(pts):
             from ..case.load import CaseError
 
