@@ -16,6 +16,7 @@ import psutil
 
 from .case.load import CaseError
 from .case.schema import Case
+from .geometry.shapes import obstacle_mesh
 from .sph.sources import inflow
 
 # peak bytes per particle of a run: the particle state (~170 B), its sorted copy made each step, the cell keys and
@@ -33,6 +34,18 @@ def _cells(lo, hi, dx: float) -> float:
     return float(np.prod([max(1.0, (b - a) / dx) for a, b in zip(lo, hi)]))  # inf, not an error, for absurd sizes
 
 
+def _block_cells(b, dx: float) -> float:
+    """Lattice cells a fluid block fills: its box's; a polygon's area or an STL surface's volume over dx^dim
+    (the bounding box of a turned slab is several times its volume)."""
+    if b.shape == "polygon":
+        v = np.asarray(b.vertices, float)
+        area = 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
+        return max(1.0, area / dx**2)
+    if b.shape == "stl":
+        return max(1.0, abs(float(obstacle_mesh(b).volume)) / dx**3)
+    return _cells(b.min, b.max, dx)
+
+
 def particle_count(case: Case) -> float:
     """About how many particles the case will hold: fluid blocks, tank walls, obstacles, sources (float: a hostile
     case may hold more than any integer type)."""
@@ -46,7 +59,7 @@ def _particle_count(case: Case) -> float:
     dim, dx = case.dim, np.float64(case.particles.dx)  # numpy: a tiny dx gives inf, not ZeroDivisionError
     layers = case.particles.boundary_layers
     size = case.tank.size
-    n = sum(_cells(b.min, b.max, dx) for b in case.fluid)
+    n = sum(_block_cells(b, dx) for b in case.fluid)
     # tank walls: the shell of `layers` particles around the inner box (a lid when closed)
     outer = [s + 2 * layers * dx for s in size]
     shell = float(np.prod(outer[:-1])) * (size[-1] + layers * dx * (2 if case.tank.lid else 1)) - float(np.prod(size))

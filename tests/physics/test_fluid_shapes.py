@@ -155,3 +155,13 @@ def test_shape_reaching_into_the_walls_is_cut_and_reloads(tmp_path):
     assert (st.fluid == 1).sum() * 0.02**3 == pytest.approx(0.2 * 0.1 * 0.2, rel=0.05)  # 0.1 % of it lies below the floor
     again = load_case(resolved_toml(case))
     assert again.fluid[0].min == pytest.approx(case.fluid[0].min)
+
+
+def test_budget_counts_a_shape_by_its_area():
+    """`sphfem check`'s particle estimate counts a polygon by its area, not its bounding box's."""
+    from sphfem.budget import particle_count
+
+    dx = 0.005
+    wedge = load_case(_case_2d({"shape": "polygon", "vertices": [[0.0, 0.0], [0.3, 0.0], [0.0, 0.2]]}, dx))
+    box = load_case(_case_2d({"min": [0.0, 0.0], "max": [0.3, 0.2]}, dx))
+    assert particle_count(box) - particle_count(wedge) == pytest.approx(0.5 * 0.3 * 0.2 / dx**2, rel=1e-9)
