@@ -16,7 +16,7 @@ import psutil
 
 from .case.load import CaseError
 from .case.schema import Case
-from .geometry.shapes import obstacle_mesh
+from .geometry.shapes import obstacle_mesh, polygon_area
 from .sph.sources import inflow
 
 # peak bytes per particle of a run: the particle state (~170 B), its sorted copy made each step, the cell keys and
@@ -38,9 +38,7 @@ def _block_cells(b, dx: float) -> float:
     """Lattice cells a fluid block fills: its box's; a polygon's area or an STL surface's volume over dx^dim
     (the bounding box of a turned slab is several times its volume)."""
     if b.shape == "polygon":
-        v = np.asarray(b.vertices, float)
-        area = 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
-        return max(1.0, area / dx**2)
+        return max(1.0, polygon_area(b.vertices) / dx**2)
     if b.shape == "stl":
         return max(1.0, abs(float(obstacle_mesh(b).volume)) / dx**3)
     return _cells(b.min, b.max, dx)

@@ -17,7 +17,7 @@ import numpy as np
 import tomli_w
 from pydantic import BaseModel, ValidationError
 
-from ..geometry.shapes import ShapeError, obstacle_bounds
+from ..geometry.shapes import ShapeError, obstacle_bounds, polygon_area
 from ..geometry.terrain import TerrainError, check_cover, load_terrain
 from ..io.sensors import find_face
 from ..rigid.shape import as_obstacle
@@ -185,8 +185,7 @@ def _obstacle_shapes(case: Case, tol: float) -> None:
         if o.shape == "polygon":
             v = np.asarray(o.vertices, dtype=float)
             edges = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
-            area = 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
-            if edges.min() <= tol or area <= tol * float(edges.max()):
+            if edges.min() <= tol or polygon_area(v) <= tol * float(edges.max()):
                 raise CaseError(f"{where}.vertices = {o.vertices}: a repeated corner or no area; give 3 or more "
                                 "distinct corners of a polygon")
         try:

@@ -62,6 +62,12 @@ def polygon_closest(pts: np.ndarray, vertices) -> np.ndarray:
     return near[np.arange(pts.shape[0]), k]
 
 
+def polygon_area(vertices) -> float:
+    """Area of the polygon through ``vertices`` (either orientation; the shoelace formula)."""
+    v = np.asarray(vertices, dtype=float)
+    return 0.5 * abs(float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1))))
+
+
 def polygon_depth(pts: np.ndarray, vertices) -> np.ndarray:
     """Signed distance to the polygon's edges, positive inside (even-odd rule), for 2-D points (n, 2)."""
     a = np.asarray(vertices, dtype=float)
