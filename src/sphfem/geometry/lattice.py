@@ -77,7 +77,7 @@ def block_box(b, dx: float, size) -> tuple[np.ndarray, np.ndarray]:
     cover it, so that its fluid stands on the lattice of the tank's walls, within the tank [0, ``size``] (a
     shape may reach into the walls: the tank cuts it)."""
     lo, hi = np.asarray(b.min, float), np.asarray(b.max, float)
-    if getattr(b, "shape", "box") == "box":
+    if b.shape == "box":
         return lo, hi
     return (np.maximum(dx * np.floor(lo / dx + 1e-9), 0.0),
             np.minimum(dx * np.ceil(hi / dx - 1e-9), np.asarray(size, float)))
@@ -107,16 +107,13 @@ def nearest_column(points: np.ndarray, centre: np.ndarray, reach: float) -> np.n
     return np.where(np.isfinite(dist), k, -1)
 
 
-def column_pressure(points: np.ndarray, block: np.ndarray, rho: float, g: float, half: float, reach: float,
-                    spread: float = 0.0) -> np.ndarray:
-    """Pressure (Pa) at rest under a block of fluid of any shape, given by its lattice points ``block``:
-    rho g (top + half - z), top that of the column nearest each point (:func:`block_columns`,
-    :func:`nearest_column`; 0 beyond ``reach`` and above the top). Below the block it grows on into the walls."""
+def column_pressure(points: np.ndarray, centre: np.ndarray, top: np.ndarray, rho: float, g: float, half: float,
+                    reach: float) -> np.ndarray:
+    """Pressure (Pa) at rest under a block of fluid of any shape, given by its columns (``centre``, ``top``:
+    :func:`block_columns`): rho g (top + half - z), top that of the column nearest each point
+    (:func:`nearest_column`; 0 beyond ``reach`` and above the top). Below the block it grows on into the walls."""
     p = np.zeros(points.shape[0])
-    if not len(block) or not len(points):
-        return p
-    centre, top = block_columns(block, spread)
-    k = nearest_column(points, centre, reach)
+    k = nearest_column(points, centre, reach) if len(points) else np.zeros(0, np.int64)
     near = k >= 0
     p[near] = rho * g * np.maximum(0.0, top[k[near]] + half - points[near, -1])
     return p

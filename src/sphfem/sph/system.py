@@ -14,6 +14,7 @@ import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..case.load import CaseError
 from ..case.schema import Case
 from ..errors import Unstable
 from ..geometry.lattice import (
@@ -332,8 +333,6 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
         for other in case.fluid[:k] if b.shape != "box" else ():  # a shape overlapping an earlier block
             pts = pts[~in_block(other, pts, terrain, up, dx, gap, half, size)]
         if not len(pts):
-            from ..case.load import CaseError
-
             raise CaseError(f"fluid[{k}] ({b.name}): holds no fluid particle at dx = {dx:g} (thinner than a spacing, "
                             "or covered by the terrain, solids or other blocks); widen it or use a finer particles.dx")
         fluid_parts.append(pts)
@@ -416,14 +415,15 @@ def build_particles(case: Case, extra: list[tuple[np.ndarray, int]] = (), cuts=(
     block_of = np.concatenate(fluid_body)
     spread = 0.0 if edges is None else 0.5 * float(np.max(edges[:-1]))  # bcc: the other sublattice's columns
     for k, b in enumerate(case.fluid):
-        own = block_of == k
-        if b.shape == "box" or not own.any():
+        if b.shape == "box":
             continue
+        own = block_of == k  # never empty: an empty block is refused above
+        centre, top = block_columns(lattice_f[own], spread)
         if b.level is None and b.depth is None:
-            p_f[own] += column_pressure(xf[own], lattice_f[own], rho_of[k], g_down, half, dx, spread)
-            p_b += column_pressure(xb, lattice_f[own], rho_of[k], g_down, half, margin + half, spread)
+            p_f[own] += column_pressure(xf[own], centre, top, rho_of[k], g_down, half, dx)
+            p_b += column_pressure(xb, centre, top, rho_of[k], g_down, half, margin + half)
             continue
-        beside = nearest_column(xb, block_columns(lattice_f[own])[0], margin + half) >= 0
+        beside = nearest_column(xb, centre, margin + half) >= 0
         if b.depth is not None:
             layer = [(b.min, b.max, rho_of[k], b.depth)]
             p_f[own] += layer_pressure(terrain, xf[own], layer, g_down, 0.0, dx, gap)
