@@ -87,6 +87,14 @@ class TerrainSpec(Section):
                                 "default the raster's own cells", "m", gt=0.0)
 
 
+# the keys of a polygon or STL shape, as obstacles and fluid blocks take them
+VERTICES_HELP = "'polygon': the corners [x, y] in order (3 or more)"
+STL_PATH_HELP = "'stl': the STL file (ASCII or binary), relative to the case file's folder; units m after `scale`"
+STL_SCALE_HELP = "'stl': factor on the file's coordinates (0.001 for a file in mm)"
+STL_ROTATE_HELP = "'stl': turns about the x, y and z axes through the file's origin, in that order, after scaling"
+STL_TRANSLATE_HELP = "'stl': displacement after scaling and turning"
+
+
 class FluidBlock(Section):
     name: str = _f("fluid", "label of the block")
     shape: Literal["box", "polygon", "stl"] = _f(
@@ -97,13 +105,11 @@ class FluidBlock(Section):
     min: list[float] | None = _f(None, "lower corner of the box of fluid; for 'polygon' and 'stl' filled in from "
                                  "the shape", "m")
     max: list[float] | None = _f(None, "upper corner of the box of fluid", "m")
-    vertices: list[list[float]] | None = _f(None, "'polygon': the corners [x, y] in order (3 or more)", "m")
-    path: str | None = _f(None, "'stl': the STL file (ASCII or binary), relative to the case file's folder; units m "
-                          "after `scale`")
-    scale: float = _f(1.0, "'stl': factor on the file's coordinates (0.001 for a file in mm)", "", gt=0.0)
-    rotate: list[float] | None = _f(None, "'stl': turns about the x, y and z axes through the file's origin, in that "
-                                    "order, after scaling", "degrees")
-    translate: list[float] | None = _f(None, "'stl': displacement after scaling and turning", "m")
+    vertices: list[list[float]] | None = _f(None, VERTICES_HELP, "m")
+    path: str | None = _f(None, STL_PATH_HELP)
+    scale: float = _f(1.0, STL_SCALE_HELP, "", gt=0.0)
+    rotate: list[float] | None = _f(None, STL_ROTATE_HELP, "degrees")
+    translate: list[float] | None = _f(None, STL_TRANSLATE_HELP, "m")
     level: float | None = _f(
         None, "the surface of the water at rest: the box keeps the fluid below this height, measured against gravity "
         "from the case frame's origin (with tank.slope, the world height above the floor's upstream end: a "
@@ -180,13 +186,11 @@ class Obstacle(Section):
     min: list[float] | None = _f(None, "lower corner of the box (of the cylinder's bounding box); for 'polygon' and "
                                  "'stl' filled in from the shape", "m")
     max: list[float] | None = _f(None, "upper corner of the box", "m")
-    vertices: list[list[float]] | None = _f(None, "'polygon': the corners [x, y] in order (3 or more)", "m")
-    path: str | None = _f(None, "'stl': the STL file (ASCII or binary), relative to the case file's folder; units m "
-                          "after `scale`")
-    scale: float = _f(1.0, "'stl': factor on the file's coordinates (0.001 for a file in mm)", "", gt=0.0)
-    rotate: list[float] | None = _f(None, "'stl': turns about the x, y and z axes through the file's origin, in that "
-                                    "order, after scaling", "degrees")
-    translate: list[float] | None = _f(None, "'stl': displacement after scaling and turning", "m")
+    vertices: list[list[float]] | None = _f(None, VERTICES_HELP, "m")
+    path: str | None = _f(None, STL_PATH_HELP)
+    scale: float = _f(1.0, STL_SCALE_HELP, "", gt=0.0)
+    rotate: list[float] | None = _f(None, STL_ROTATE_HELP, "degrees")
+    translate: list[float] | None = _f(None, STL_TRANSLATE_HELP, "m")
     approach: str | None = _f(None, APPROACH_HELP)
 
 
