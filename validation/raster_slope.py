@@ -106,9 +106,6 @@ def raster_case(dx: float, end: float, asc: Path, width: float = WIDTH, ends: st
     onto the plane, ends normal to it, :func:`channel_block`)."""
     a = math.radians(SLOPE)
     top = write_plane(asc, width)
-    x0 = S0 * math.cos(a) + 0.5 * D * math.sin(a)  # vertical cuts through the channel run's ends at mid-depth
-    x1 = (S0 + LB) * math.cos(a) + 0.5 * D * math.sin(a)
-    depth = D / math.cos(a)
     if ends == "normal":
         write_block(asc.with_name("block.stl"), dx, width)
         depth = channel_block(dx)[1] / math.cos(a)
@@ -117,6 +114,9 @@ path = "{asc.with_name('block.stl')}"
 rotate = [0.0, {-SLOPE}, 0.0]
 translate = [0.0, 0.0, {top}]"""
     else:
+        depth = D / math.cos(a)
+        x0 = S0 * math.cos(a) + 0.5 * D * math.sin(a)  # vertical cuts through the channel run's ends at mid-depth
+        x1 = (S0 + LB) * math.cos(a) + 0.5 * D * math.sin(a)
         block = f"""min = [{x0}, 0.0, 0.0]
 max = [{x1}, {width}, {top + D / math.cos(a) + 0.05}]"""
     return COMMON.format(dx=dx, c0=C0, end=end) + f"""
